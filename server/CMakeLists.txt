@@ -1,0 +1,22 @@
+# arena::core: map, world, robots, sensors, noise, zones and the task. The only Box2D user.
+add_library(arena_core
+  src/core/geometry.cpp
+  src/core/map.cpp
+  src/core/world_file.cpp
+  src/core/ranger.cpp
+  src/core/world.cpp
+  src/core/draw.cpp
+  src/core/scenes.cpp)
+add_library(arena::core ALIAS arena_core)
+target_include_directories(arena_core PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(arena_core PUBLIC Eigen3::Eigen PRIVATE box2d::box2d yaml-cpp ${STB_LIBRARY})
+
+# arena::render: pictures and videos of a world, the only OpenCV user
+if(ARENA_WITH_RENDER)
+  add_library(arena_render src/render/png_canvas.cpp)
+  add_library(arena::render ALIAS arena_render)
+  target_include_directories(arena_render PUBLIC include)
+  target_link_libraries(arena_render PUBLIC arena::core PRIVATE ${OpenCV_LIBS})
+endif()
+
+add_subdirectory(app)

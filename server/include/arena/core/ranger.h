@@ -1,0 +1,51 @@
+#pragma once
+// Range sensing: rays traced through the occupancy grid, skipping open space with a
+// clearance field (never past an occupied cell), and exact ray/square tests against robots
+// found through a bucket grid.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "arena/core/map.h"
+
+namespace arena {
+
+/// A robot as range sensors see it: an oriented square.
+struct RangeTarget {
+  Vec2 center_m;
+  double cos_a, sin_a;
+};
+
+class Ranger {
+ public:
+  /// Keeps a reference to `grid` (which must outlive the Ranger) and derives its clearance field.
+  Ranger(const OccupancyGrid& grid, double robot_half_side_m);
+
+  /// Distance from `origin` along unit `dir` to the first occupied cell, capped at max_m.
+  double CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const;
+
+  /// Rebuilds the robot buckets from the current robot squares (once per sensing pass).
+  void SetTargets(std::span<const RangeTarget> targets);
+
+  /// Indices of targets whose squares may lie within `radius_m` of `p`, except `self`.
+  void Nearby(const Vec2& p, double radius_m, int self, std::vector<int>& out) const;
+
+  /// Distance along a ray to the nearest of the given targets, or +inf.
+  double CastTargets(const Vec2& origin, const Vec2& dir, std::span<const int> candidates,
+                     double max_m) const;
+
+  const OccupancyGrid& grid() const { return grid_; }
+
+ private:
+  const OccupancyGrid& grid_;
+  size_t stride_;                // padded row length
+  std::vector<uint8_t> padded_;  // clearance in cells (0 = occupied), one-cell ring of zeros
+  double half_side_m_;
+  // robot buckets in counting-sort layout: bucket b holds order_[start_[b] .. start_[b+1])
+  double bucket_m_ = 2.0;
+  int bw_ = 0, bh_ = 0;
+  std::vector<int> start_, order_;
+  std::vector<RangeTarget> targets_;
+};
+
+}  // namespace arena

@@ -1,0 +1,15 @@
+#pragma once
+// Worlds shared by the benchmark, the tests and the demo (Box2D's shared/benchmarks.h idea).
+#include <cstdint>
+
+#include "arena/core/world_def.h"
+
+namespace arena {
+
+/// A world whose map is `base` tiled and cropped so that `robots` robots have the robot
+/// density of `base_robots` robots in `base` (the easy map with 20 robots, for the
+/// benchmark); robots start at random non-overlapping free poses drawn from `seed`, home
+/// and goal zones sit in the bottom-left and top-right corners.
+WorldDef ScaledWorld(const OccupancyGrid& base, int robots, int base_robots, uint64_t seed);
+
+}  // namespace arena

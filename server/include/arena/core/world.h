@@ -1,0 +1,100 @@
+#pragma once
+// The simulation: robots as Box2D bodies in a bitmap world, stepped in fixed ticks.
+// One tick, in this order (ARCHITECTURE.md): apply demands, step the physics substeps,
+// update the sensors that are due, update zones and the transport task. The caller then
+// publishes the readings. This is the only code that includes Box2D.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "arena/core/ranger.h"
+#include "arena/core/rng.h"
+#include "arena/core/sensors.h"
+#include "arena/core/world_def.h"
+
+class b2World;
+class b2Body;
+
+namespace arena {
+
+
+/// Per-robot state of the run (what changes each tick).
+struct RobotState {
+  Vec2 position_m = Vec2::Zero();  ///< true position
+  double angle_rad = 0.0;          ///< true heading
+  double demand_speed_mps = 0.0;   ///< latest demand, clamped
+  double demand_turn_radps = 0.0;
+  bool stalled = false;            ///< touching a wall or robot at the end of the last tick
+  bool loaded = false;             ///< carrying a unit from the goal
+  bool broken = false;             ///< its controller failed: it stands still
+  bool in_home = false, in_goal = false;
+  int deliveries = 0;
+  double odometer_m = 0.0;         ///< distance travelled (drives odometric drift)
+  Vec2 drift_m = Vec2::Zero();     ///< accumulated odometric drift of the position estimate
+  SensorReading reading;
+};
+
+/// Totals of the transport task (paper section 4).
+struct TaskStats {
+  int deliveries = 0;
+  std::optional<double> first_goal_s;  ///< when the first robot reached the goal zone
+  std::optional<int> first_goal_robot;
+  int64_t stalled_robot_ticks = 0;     ///< robot-ticks spent touching something
+};
+
+class World {
+ public:
+  /// Builds the world; start poses and all noise come from `seed`. Throws LoadError when
+  /// the robots cannot be placed.
+  World(WorldDef def, uint64_t seed);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// Sets the demand for a robot; clamped to its limits, a non-finite value is ignored.
+  /// Returns false when a value had to be clamped or was refused.
+  bool SetDemand(int robot, double speed_mps, double turn_rate_radps);
+
+  /// Marks a robot broken: it stops for the rest of the run.
+  void SetBroken(int robot);
+
+  /// Advances one tick.
+  void Step();
+
+  int64_t tick() const { return tick_; }
+  double time_s() const { return tick_ * def_.physics.tick_s; }
+  int robot_count() const { return int(robots_.size()); }
+  const RobotState& robot(int i) const { return robots_[i]; }
+  const SensorReading& reading(int i) const { return robots_[i].reading; }
+  const TaskStats& task() const { return task_; }
+  const WorldDef& def() const { return def_; }
+  const Ranger& ranger() const { return *ranger_; }
+
+  /// Whether the laser and region readings are refreshed at this tick (5 Hz).
+  bool SlowSensorsDue() const { return tick_ % kSlowSensorPeriod == 0; }
+
+  /// A hash of the whole state (poses, velocities, task, generators): equal hashes after
+  /// the same ticks mean identical runs.
+  uint64_t StateHash() const;
+
+ private:
+  void BuildPhysics();
+  void PlaceRobots(Rng& rng);
+  void UpdateSensors();
+  void UpdateTask();
+
+  WorldDef def_;
+  std::unique_ptr<b2World> physics_;
+  std::vector<b2Body*> bodies_;
+  std::unique_ptr<Ranger> ranger_;
+  std::vector<RobotState> robots_;
+  std::vector<Rng> noise_rng_;
+  std::vector<RangeTarget> targets_;
+  std::vector<int> nearby_;
+  int home_ = -1, goal_ = -1;
+  int64_t tick_ = 0;
+  TaskStats task_;
+};
+
+}  // namespace arena

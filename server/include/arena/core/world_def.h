@@ -1,0 +1,95 @@
+#pragma once
+// The loaded, never-changing description of a world (map, zones, robots, sensors, noise,
+// physics), kept apart from the per-tick state in World as MuJoCo splits mjModel from mjData.
+// Every field's unit is in its name or comment; defaults are the documented defaults of the
+// world file (see maps/README.md and docs in README.md).
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arena/core/geometry.h"
+#include "arena/core/map.h"
+
+namespace arena {
+
+/// Which sensors of the paper's Table 1 (plus the landmark sensor of section 5.1) a robot carries.
+struct SensorSet {
+  bool position = true;   ///< position estimate (x, y), 10 Hz
+  bool compass = true;    ///< heading, 10 Hz
+  bool odometry = true;   ///< forward speed and rotation speed, 10 Hz
+  bool sonar = true;      ///< 7 beams at -90, -30, -15, 0, 15, 30, 90 deg, 0.5-5 m, 10 Hz
+  bool laser = false;     ///< 361 beams from -90 to 90 deg, 0-8 m, 5 Hz
+  bool regions = true;    ///< 8 binary in/out of rectangular zones, 5 Hz
+  bool landmarks = true;  ///< bearing to the home and goal zone centres (true pose), 10 Hz
+};
+
+/// A named rectangle; region detector i reads zone i.
+struct ZoneDef {
+  std::string name;
+  Rect rect;
+};
+
+/// Localization noise: section 6.1 of the paper, plus odometric drift beyond it.
+struct NoiseDef {
+  /// Variance of the zero-mean Gaussian added independently to each of x and y of every
+  /// reported position, m^2 (the paper's "variance 0, 1, 2, 4 and 8 m"): sigma = sqrt(value) m.
+  double position_variance_m2 = 0.0;
+  /// Standard deviation of zero-mean Gaussian noise on every compass reading, rad.
+  double compass_stddev_rad = 0.0;
+  /// Odometric drift: a random-walk bias on the reported position whose variance grows by
+  /// drift^2 per metre travelled, i.e. sigma = drift * sqrt(distance), in m per sqrt(m).
+  double drift_m_per_sqrt_m = 0.0;
+};
+
+/// How the robots are built and where they start.
+struct RobotsDef {
+  int count = 10;                      ///< number of robots
+  std::string start_zone = "home";     ///< zone where random start poses are drawn
+  /// Explicit start poses (x_m, y_m, heading_rad); when set, count must match.
+  std::vector<Eigen::Vector3d> poses;
+  double footprint_m = 0.6;            ///< side of the square robot, metres (paper 5.2.1)
+  double max_speed_mps = 1.6;          ///< Pioneer 2-DX top speed, m/s
+  double max_turn_rate_radps = 5.236;  ///< Pioneer 2-DX top turn rate (300 deg/s), rad/s
+  SensorSet sensors;
+};
+
+/// Fixed-step physics settings: the first lever on speed versus accuracy.
+struct PhysicsDef {
+  double tick_s = 0.1;          ///< one sensor/demand tick: the paper's 10 Hz
+  int substeps = 2;             ///< Box2D steps per tick (each tick_s / substeps long)
+  int velocity_iterations = 4;  ///< Box2D velocity solver iterations per step
+  int position_iterations = 2;  ///< Box2D position solver iterations per step
+  double friction = 0.8;        ///< robot-wall and robot-robot Coulomb friction
+};
+
+struct WorldDef {
+  std::string source;            ///< where it came from (a file path, or "inline"), for messages
+  OccupancyGrid grid;
+  std::vector<ZoneDef> zones;    ///< at most kMaxZones
+  std::string home_zone = "home";
+  std::string goal_zone = "goal";
+  RobotsDef robots;
+  NoiseDef noise;
+  PhysicsDef physics;
+
+  /// Index of a zone by name, or -1.
+  int ZoneIndex(const std::string& name) const;
+};
+
+inline constexpr int kMaxZones = 8;
+inline constexpr int kMaxRobots = 100000;
+
+/// Parses a world file; relative paths resolve against its directory. Throws LoadError
+/// naming the file, the key and the problem; an unknown key is an error.
+WorldDef LoadWorldFile(const std::filesystem::path& path);
+
+/// Parses world YAML text; `base_dir` resolves the map path, `source` names it in errors.
+WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& base_dir,
+                    const std::string& source = "inline");
+
+/// Checks the cross-field rules (zones inside the map, robot count, limits); throws LoadError.
+void ValidateWorld(const WorldDef& def);
+
+}  // namespace arena

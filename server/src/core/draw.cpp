@@ -1,0 +1,48 @@
+#include <cmath>
+
+#include "arena/core/canvas.h"
+#include "arena/core/world.h"
+
+namespace arena {
+
+void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options) {
+  const WorldDef& def = world.def();
+  // free space black and obstacles grey, as in the paper's Figure 3
+  canvas.Grid(def.grid, {150, 150, 150}, {0, 0, 0});
+  for (size_t z = 0; z < def.zones.size(); ++z) {
+    const ZoneDef& zone = def.zones[z];
+    const Color c = zone.name == def.home_zone   ? Color{60, 200, 60}
+                    : zone.name == def.goal_zone ? Color{230, 80, 60}
+                                                 : Color{90, 120, 230};
+    canvas.Rectangle(zone.rect, c, false);
+    canvas.Text(zone.rect.min_m + Vec2(0.2, 0.2), zone.name, c);
+  }
+  // crumbs: short light dashes along the heading they were dropped with
+  for (const CrumbMark& crumb : options.crumbs) {
+    const Vec2 d = 0.25 * Heading(crumb.heading_rad);
+    canvas.Line(crumb.position_m - d, crumb.position_m + d, {210, 210, 210}, 1.0);
+  }
+  const double half = 0.5 * def.robots.footprint_m;
+  for (int i = 0; i < world.robot_count(); ++i) {
+    const RobotState& r = world.robot(i);
+    const Vec2 fwd = Heading(r.angle_rad), left = Heading(r.angle_rad + M_PI / 2);
+    if (options.sonar && def.robots.sensors.sonar)
+      for (int b = 0; b < kSonarBeams; ++b)
+        canvas.Line(r.position_m, r.position_m + r.reading.sonar_m[b] * Heading(r.angle_rad + kSonarAngles[b]),
+                    {40, 90, 160}, 1.0);
+    if (options.laser && !r.reading.laser_m.empty())
+      for (int b = 0; b < kLaserBeams; b += 4)
+        canvas.Line(r.position_m,
+                    r.position_m + r.reading.laser_m[b] * Heading(r.angle_rad + (b - 180) * (M_PI / 360)),
+                    {120, 40, 40}, 1.0);
+    const Vec2 corners[4] = {r.position_m + half * (fwd + left), r.position_m + half * (-fwd + left),
+                             r.position_m + half * (-fwd - left), r.position_m + half * (fwd - left)};
+    const Color body = r.broken ? Color{120, 120, 120} : r.loaded ? Color{250, 210, 40} : Color{40, 180, 230};
+    canvas.Polygon(corners, body, {255, 255, 255});
+    canvas.Line(r.position_m, r.position_m + 1.6 * half * fwd, {255, 255, 255}, 1.5);
+  }
+  if (!options.caption.empty())
+    canvas.Text(def.grid.origin_m + Vec2(0.3, def.grid.height_m() - 1.0), options.caption, {255, 255, 255});
+}
+
+}  // namespace arena

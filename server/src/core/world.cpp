@@ -1,0 +1,314 @@
+#include "arena/core/world.h"
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "arena/core/error.h"
+#include "arena/core/ranger.h"
+
+namespace arena {
+
+namespace {
+
+b2Vec2 ToB2(const Vec2& v) { return b2Vec2(float(v.x()), float(v.y())); }
+
+// FNV-1a over raw bytes, for the state hash
+struct Fnv {
+  uint64_t h = 1469598103934665603ull;
+  template <typename T>
+  void Add(const T& v) {
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &v, sizeof(T));
+    for (unsigned char b : bytes) h = (h ^ b) * 1099511628211ull;
+  }
+};
+
+}  // namespace
+
+World::World(WorldDef def, uint64_t seed) : def_(std::move(def)) {
+  ValidateWorld(def_);
+  home_ = def_.ZoneIndex(def_.home_zone);
+  goal_ = def_.ZoneIndex(def_.goal_zone);
+  ranger_ = std::make_unique<Ranger>(def_.grid, 0.5 * def_.robots.footprint_m);
+  robots_.resize(def_.robots.count);
+  // stream 0 places the robots; stream i + 1 is robot i's noise
+  Rng placement(seed, 0);
+  for (int i = 0; i < def_.robots.count; ++i) noise_rng_.emplace_back(seed, uint64_t(i) + 1);
+  PlaceRobots(placement);
+  BuildPhysics();
+  UpdateSensors();
+  UpdateTask();
+}
+
+World::~World() = default;
+
+void World::PlaceRobots(Rng& rng) {
+  const RobotsDef& rd = def_.robots;
+  const double half = 0.5 * rd.footprint_m;
+  if (!rd.poses.empty()) {
+    for (size_t i = 0; i < rd.poses.size(); ++i) {
+      robots_[i].position_m = rd.poses[i].head<2>();
+      robots_[i].angle_rad = WrapAngle(rd.poses[i].z());
+    }
+    return;
+  }
+  const Rect zone = def_.zones[def_.ZoneIndex(rd.start_zone)].rect;
+  const double reach = half * std::numbers::sqrt2;  // a square of any heading fits in this circle
+  const Vec2 lo = zone.min_m + Vec2(reach, reach), hi = zone.max_m - Vec2(reach, reach);
+  if (lo.x() > hi.x() || lo.y() > hi.y())
+    throw LoadError(def_.source, "start zone '" + rd.start_zone + "' is smaller than a robot");
+  const OccupancyGrid& g = def_.grid;
+  auto clear_of_walls = [&](const Vec2& p) {
+    const int r = int(std::ceil(reach / g.resolution_m)) + 1;
+    const Vec2 c = (p - g.origin_m) / g.resolution_m;
+    const int cx = int(std::floor(c.x())), cy = int(std::floor(c.y()));
+    for (int y = cy - r; y <= cy + r; ++y)
+      for (int x = cx - r; x <= cx + r; ++x)
+        if (g.Occupied(x, y) && (g.CellCenter(x, y) - p).norm() < reach + g.resolution_m) return false;
+    return true;
+  };
+  // rejection sampling of non-overlapping poses with random headings
+  const int kAttemptsPerRobot = 20000;
+  for (int i = 0; i < rd.count; ++i) {
+    bool placed = false;
+    for (int attempt = 0; attempt < kAttemptsPerRobot && !placed; ++attempt) {
+      const Vec2 p(rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y()));
+      const double a = rng.Uniform(-std::numbers::pi, std::numbers::pi);
+      if (!clear_of_walls(p)) continue;
+      bool overlaps = false;
+      for (int j = 0; j < i && !overlaps; ++j)
+        overlaps = SquaresOverlap(p, a, robots_[j].position_m, robots_[j].angle_rad, half * 1.02);
+      if (overlaps) continue;
+      robots_[i].position_m = p;
+      robots_[i].angle_rad = a;
+      placed = true;
+    }
+    if (!placed)
+      throw LoadError(def_.source, "cannot place " + std::to_string(rd.count) + " robots of " +
+                                       std::to_string(rd.footprint_m) + " m without overlap in zone '" +
+                                       rd.start_zone + "' (placed " + std::to_string(i) + ")");
+  }
+}
+
+void World::BuildPhysics() {
+  physics_ = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));
+  // robots move well under a wall's thickness per substep: no time-of-impact sweeps needed
+  physics_->SetContinuousPhysics(false);
+  const OccupancyGrid& g = def_.grid;
+  // the map: one static body, occupied cells merged into rectangles, plus a frame outside
+  b2BodyDef ground_def;
+  b2Body* ground = physics_->CreateBody(&ground_def);
+  b2FixtureDef wall;
+  wall.friction = float(def_.physics.friction);
+  auto add_box = [&](const Vec2& min, const Vec2& max) {
+    b2PolygonShape box;
+    const Vec2 c = 0.5 * (min + max), h = 0.5 * (max - min);
+    box.SetAsBox(float(h.x()), float(h.y()), ToB2(c), 0.0f);
+    wall.shape = &box;
+    ground->CreateFixture(&wall);
+  };
+  for (const CellRect& r : MergeOccupiedCells(g))
+    add_box(g.origin_m + g.resolution_m * Vec2(r.x0, r.y0), g.origin_m + g.resolution_m * Vec2(r.x1, r.y1));
+  const Rect b = g.Bounds();
+  const double t = 1.0;
+  add_box({b.min_m.x() - t, b.min_m.y() - t}, {b.max_m.x() + t, b.min_m.y()});
+  add_box({b.min_m.x() - t, b.max_m.y()}, {b.max_m.x() + t, b.max_m.y() + t});
+  add_box({b.min_m.x() - t, b.min_m.y()}, {b.min_m.x(), b.max_m.y()});
+  add_box({b.max_m.x(), b.min_m.y()}, {b.max_m.x() + t, b.max_m.y()});
+
+  // the robots: dynamic squares driven by velocity each substep
+  const float half = float(0.5 * def_.robots.footprint_m);
+  b2PolygonShape square;
+  square.SetAsBox(half, half);
+  b2FixtureDef body_fixture;
+  body_fixture.shape = &square;
+  body_fixture.density = 1.0f;
+  body_fixture.friction = float(def_.physics.friction);
+  for (const RobotState& r : robots_) {
+    b2BodyDef bd;
+    bd.type = b2_dynamicBody;
+    bd.position = ToB2(r.position_m);
+    bd.angle = float(r.angle_rad);
+    b2Body* body = physics_->CreateBody(&bd);
+    body->CreateFixture(&body_fixture);
+    bodies_.push_back(body);
+  }
+}
+
+bool World::SetDemand(int robot, double speed_mps, double turn_rate_radps) {
+  RobotState& r = robots_.at(robot);
+  if (!std::isfinite(speed_mps) || !std::isfinite(turn_rate_radps)) return false;
+  const double vmax = def_.robots.max_speed_mps, wmax = def_.robots.max_turn_rate_radps;
+  r.demand_speed_mps = std::clamp(speed_mps, -vmax, vmax);
+  r.demand_turn_radps = std::clamp(turn_rate_radps, -wmax, wmax);
+  return r.demand_speed_mps == speed_mps && r.demand_turn_radps == turn_rate_radps;
+}
+
+void World::SetBroken(int robot) {
+  RobotState& r = robots_.at(robot);
+  r.broken = true;
+  r.demand_speed_mps = r.demand_turn_radps = 0.0;
+}
+
+void World::Step() {
+  const PhysicsDef& p = def_.physics;
+  const float dt = float(p.tick_s / p.substeps);
+  // velocity follows the demand at every substep
+  for (int s = 0; s < p.substeps; ++s) {
+    for (size_t i = 0; i < robots_.size(); ++i) {
+      const RobotState& r = robots_[i];
+      b2Body* body = bodies_[i];
+      const float a = body->GetAngle();
+      const float v = r.broken ? 0.0f : float(r.demand_speed_mps);
+      body->SetLinearVelocity(b2Vec2(v * std::cos(a), v * std::sin(a)));
+      body->SetAngularVelocity(r.broken ? 0.0f : float(r.demand_turn_radps));
+    }
+    physics_->Step(dt, p.velocity_iterations, p.position_iterations);
+  }
+  ++tick_;
+  // measured motion over the tick: what the wheel encoders report
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    RobotState& r = robots_[i];
+    const b2Body* body = bodies_[i];
+    const Vec2 pos(body->GetPosition().x, body->GetPosition().y);
+    const double angle = body->GetAngle();
+    const Vec2 moved = pos - r.position_m;
+    const double turned = WrapAngle(angle - r.angle_rad);
+    r.reading.speed_mps = moved.dot(Heading(r.angle_rad + 0.5 * turned)) / p.tick_s;
+    r.reading.turn_rate_radps = turned / p.tick_s;
+    r.odometer_m += moved.norm();
+    r.position_m = pos;
+    r.angle_rad = WrapAngle(angle);
+    // odometric drift: a random walk whose variance grows with the distance travelled
+    if (def_.noise.drift_m_per_sqrt_m > 0) {
+      const double step = def_.noise.drift_m_per_sqrt_m * std::sqrt(moved.norm());
+      r.drift_m += step * Vec2(noise_rng_[i].Normal(), noise_rng_[i].Normal());
+    }
+    r.stalled = false;
+    for (const b2ContactEdge* e = body->GetContactList(); e && !r.stalled; e = e->next)
+      r.stalled = e->contact->IsTouching();
+    task_.stalled_robot_ticks += r.stalled;
+  }
+  UpdateSensors();
+  UpdateTask();
+}
+
+void World::UpdateSensors() {
+  const SensorSet& carry = def_.robots.sensors;
+  const bool slow_due = SlowSensorsDue();
+  const bool ranging = carry.sonar || (carry.laser && slow_due);
+  if (ranging) {
+    targets_.resize(robots_.size());
+    for (size_t i = 0; i < robots_.size(); ++i)
+      targets_[i] = {robots_[i].position_m, std::cos(robots_[i].angle_rad), std::sin(robots_[i].angle_rad)};
+    ranger_->SetTargets(targets_);
+  }
+  // beam directions: unit vectors in the robot frame, rotated by the heading (no trig per beam)
+  static const auto kSonarDirs = [] {
+    std::array<Vec2, kSonarBeams> d;
+    for (int b = 0; b < kSonarBeams; ++b) d[b] = Heading(kSonarAngles[b]);
+    return d;
+  }();
+  static const auto kLaserDirs = [] {
+    std::vector<Vec2> d(kLaserBeams);
+    for (int b = 0; b < kLaserBeams; ++b) d[b] = Heading((b - 180) * (std::numbers::pi / 360));
+    return d;
+  }();
+  auto range = [&](const Vec2& p, double c, double s, const Vec2& local, double max_m) {
+    const Vec2 dir(c * local.x() - s * local.y(), s * local.x() + c * local.y());
+    return std::min(ranger_->CastGrid(p, dir, max_m), ranger_->CastTargets(p, dir, nearby_, max_m));
+  };
+  const double sigma_p = std::sqrt(def_.noise.position_variance_m2);
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    RobotState& r = robots_[i];
+    SensorReading& s = r.reading;
+    Rng& rng = noise_rng_[i];
+    s.tick = tick_;
+    s.time_s = time_s();
+    if (carry.position) {
+      s.position_m = r.position_m + r.drift_m;
+      if (sigma_p > 0) s.position_m += sigma_p * Vec2(rng.Normal(), rng.Normal());
+    }
+    if (carry.compass) {
+      s.heading_rad = r.angle_rad;
+      if (def_.noise.compass_stddev_rad > 0)
+        s.heading_rad = WrapAngle(s.heading_rad + def_.noise.compass_stddev_rad * rng.Normal());
+    }
+    const double c = std::cos(r.angle_rad), sn = std::sin(r.angle_rad);
+    if (carry.sonar) {
+      ranger_->Nearby(r.position_m, kSonarMax_m, int(i), nearby_);
+      for (int b = 0; b < kSonarBeams; ++b)
+        s.sonar_m[b] = std::clamp(range(r.position_m, c, sn, kSonarDirs[b], kSonarMax_m), kSonarMin_m, kSonarMax_m);
+    }
+    s.laser_fresh = carry.laser && slow_due;
+    if (s.laser_fresh) {
+      ranger_->Nearby(r.position_m, kLaserMax_m, int(i), nearby_);
+      s.laser_m.resize(kLaserBeams);
+      for (int b = 0; b < kLaserBeams; ++b)
+        s.laser_m[b] = float(range(r.position_m, c, sn, kLaserDirs[b], kLaserMax_m));
+    }
+    s.regions_fresh = carry.regions && slow_due;
+    if (s.regions_fresh)
+      for (int z = 0; z < kRegionCount; ++z)
+        s.regions[z] = z < int(def_.zones.size()) && def_.zones[z].rect.Contains(r.position_m);
+    if (carry.landmarks) {
+      auto bearing = [&](int zone) {
+        if (zone < 0) return 0.0;
+        const Vec2 d = def_.zones[zone].rect.Center() - r.position_m;
+        return WrapAngle(std::atan2(d.y(), d.x()) - r.angle_rad);
+      };
+      s.home_bearing_rad = bearing(home_);
+      s.goal_bearing_rad = bearing(goal_);
+    }
+  }
+}
+
+void World::UpdateTask() {
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    RobotState& r = robots_[i];
+    r.in_home = home_ >= 0 && def_.zones[home_].rect.Contains(r.position_m);
+    r.in_goal = goal_ >= 0 && def_.zones[goal_].rect.Contains(r.position_m);
+    // entering the goal unloaded loads a unit; entering home loaded delivers it
+    if (r.in_goal && !r.loaded) {
+      r.loaded = true;
+      if (!task_.first_goal_s) {
+        task_.first_goal_s = time_s();
+        task_.first_goal_robot = int(i);
+      }
+    } else if (r.in_home && r.loaded) {
+      r.loaded = false;
+      ++r.deliveries;
+      ++task_.deliveries;
+    }
+  }
+}
+
+uint64_t World::StateHash() const {
+  Fnv f;
+  f.Add(tick_);
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    const b2Body* b = bodies_[i];
+    const RobotState& r = robots_[i];
+    f.Add(b->GetPosition().x);
+    f.Add(b->GetPosition().y);
+    f.Add(b->GetAngle());
+    f.Add(b->GetLinearVelocity().x);
+    f.Add(b->GetLinearVelocity().y);
+    f.Add(b->GetAngularVelocity());
+    f.Add(r.loaded);
+    f.Add(r.deliveries);
+    f.Add(r.drift_m.x());
+    f.Add(r.drift_m.y());
+    f.Add(r.reading.position_m.x());
+    f.Add(r.reading.position_m.y());
+    f.Add(noise_rng_[i].StateDigest());
+  }
+  f.Add(task_.deliveries);
+  return f.h;
+}
+
+}  // namespace arena

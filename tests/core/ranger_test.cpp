@@ -1,0 +1,172 @@
+#include "arena/core/ranger.h"
+
+#include <box2d/box2d.h>
+#include <gtest/gtest.h>
+
+#include "arena/core/rng.h"
+
+namespace arena {
+namespace {
+
+// Box2D's own ray cast over the same merged rectangles is the oracle
+class Oracle : public b2RayCastCallback {
+ public:
+  explicit Oracle(const OccupancyGrid& g) : world_(b2Vec2(0, 0)) {
+    b2BodyDef bd;
+    ground_ = world_.CreateBody(&bd);
+    for (const CellRect& r : MergeOccupiedCells(g)) {
+      const Vec2 lo = g.origin_m + g.resolution_m * Vec2(r.x0, r.y0);
+      const Vec2 hi = g.origin_m + g.resolution_m * Vec2(r.x1, r.y1);
+      b2PolygonShape box;
+      box.SetAsBox(float(0.5 * (hi.x() - lo.x())), float(0.5 * (hi.y() - lo.y())),
+                   b2Vec2(float(0.5 * (lo.x() + hi.x())), float(0.5 * (lo.y() + hi.y()))), 0);
+      ground_->CreateFixture(&box, 0);
+    }
+    // the outside of the grid is occupied: a frame of boxes round it
+    const Rect b = g.Bounds();
+    auto frame = [&](Vec2 lo, Vec2 hi) {
+      b2PolygonShape box;
+      box.SetAsBox(float(0.5 * (hi.x() - lo.x())), float(0.5 * (hi.y() - lo.y())),
+                   b2Vec2(float(0.5 * (lo.x() + hi.x())), float(0.5 * (lo.y() + hi.y()))), 0);
+      ground_->CreateFixture(&box, 0);
+    };
+    frame(b.min_m - Vec2(1, 1), {b.max_m.x() + 1, b.min_m.y()});
+    frame({b.min_m.x() - 1, b.max_m.y()}, b.max_m + Vec2(1, 1));
+    frame({b.min_m.x() - 1, b.min_m.y()}, {b.min_m.x(), b.max_m.y()});
+    frame({b.max_m.x(), b.min_m.y()}, {b.max_m.x() + 1, b.max_m.y()});
+  }
+  void AddRobot(const Vec2& c, double angle, double half) {
+    b2BodyDef bd;
+    bd.position.Set(float(c.x()), float(c.y()));
+    bd.angle = float(angle);
+    b2PolygonShape box;
+    box.SetAsBox(float(half), float(half));
+    world_.CreateBody(&bd)->CreateFixture(&box, 0);
+  }
+  double Cast(const Vec2& o, const Vec2& d, double max_m) {
+    best_ = 1.0;
+    world_.RayCast(this, b2Vec2(float(o.x()), float(o.y())),
+                   b2Vec2(float(o.x() + max_m * d.x()), float(o.y() + max_m * d.y())));
+    return best_ * max_m;
+  }
+  float ReportFixture(b2Fixture*, const b2Vec2&, const b2Vec2&, float fraction) override {
+    best_ = std::min(best_, double(fraction));
+    return fraction;
+  }
+
+ private:
+  b2World world_;
+  b2Body* ground_;
+  double best_ = 1.0;
+};
+
+constexpr const char* kBoulders =
+    "########################################\n"
+    "#......................................#\n"
+    "#....####.............................##\n"
+    "#....####...........#####.............##\n"
+    "#....####..........#######............##\n"
+    "#...................#####..............#\n"
+    "#......................................#\n"
+    "#.........##...........................#\n"
+    "#.........##..............#............#\n"
+    "#..........................#...........#\n"
+    "#...........................#..........#\n"
+    "#............................#.........#\n"
+    "#......####....................#.......#\n"
+    "#......####............................#\n"
+    "#......................................#\n"
+    "########################################\n";
+
+TEST(Ranger, WallAtKnownDistance) {
+  // a wall occupying x in [5.0, 5.1): a beam from x = 2 reads 3 m straight on, 3/cos(a) at a
+  OccupancyGrid g;
+  g.width = 100;
+  g.height = 100;
+  g.resolution_m = 0.1;
+  g.cells.assign(100 * 100, 0);
+  for (int y = 0; y < 100; ++y) g.cells[y * 100 + 50] = 1;
+  Ranger ranger(g, 0.3);
+  const Vec2 o(2.0, 5.05);
+  EXPECT_NEAR(ranger.CastGrid(o, Heading(0.0), 8.0), 3.0, 1e-9);
+  for (double deg : {15.0, 30.0, -30.0, 45.0}) {
+    const double a = deg * M_PI / 180;
+    EXPECT_NEAR(ranger.CastGrid(o, Heading(a), 8.0), 3.0 / std::cos(a), 1e-9) << deg;
+  }
+  EXPECT_DOUBLE_EQ(ranger.CastGrid(o, Heading(M_PI), 1.5), 1.5) << "nothing within range reads the maximum";
+  EXPECT_NEAR(ranger.CastGrid(o, Heading(M_PI), 8.0), 2.0, 1e-9) << "the outside of the grid is a wall";
+  EXPECT_DOUBLE_EQ(ranger.CastGrid({5.05, 5.0}, Heading(0.0), 8.0), 0.0) << "inside a wall reads 0";
+}
+
+TEST(Ranger, GridCastAgreesWithBox2D) {
+  const OccupancyGrid g = GridFromAscii(kBoulders, 0.25, Vec2(-3.0, 1.0));
+  Ranger ranger(g, 0.3);
+  Oracle oracle(g);
+  Rng rng(11);
+  int checked = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Vec2 o(rng.Uniform(-3.0, 7.0), rng.Uniform(1.0, 5.0));
+    if (g.OccupiedAt(o)) continue;
+    const Vec2 d = Heading(rng.Uniform(-M_PI, M_PI));
+    const double max_m = rng.Uniform(0.5, 12.0);
+    ASSERT_NEAR(ranger.CastGrid(o, d, max_m), oracle.Cast(o, d, max_m), 1e-3)
+        << "ray from " << o.transpose() << " dir " << d.transpose();
+    ++checked;
+  }
+  EXPECT_GT(checked, 2000);
+}
+
+TEST(Ranger, LargeOpenMapsSkipButNeverPassWalls) {
+  // a big open grid with scattered single cells: the clearance jumps must not skip any
+  OccupancyGrid g;
+  g.width = g.height = 400;
+  g.resolution_m = 0.05;
+  g.cells.assign(400 * 400, 0);
+  Rng rng(3);
+  for (int k = 0; k < 300; ++k) g.cells[size_t(rng.Uniform(0, 400)) * 400 + size_t(rng.Uniform(0, 400))] = 1;
+  Ranger ranger(g, 0.3);
+  Oracle oracle(g);
+  for (int i = 0; i < 3000; ++i) {
+    const Vec2 o(rng.Uniform(0.0, 20.0), rng.Uniform(0.0, 20.0));
+    if (g.OccupiedAt(o)) continue;
+    const Vec2 d = Heading(rng.Uniform(-M_PI, M_PI));
+    ASSERT_NEAR(ranger.CastGrid(o, d, 8.0), oracle.Cast(o, d, 8.0), 1e-3) << o.transpose();
+  }
+}
+
+TEST(Ranger, RobotsAreSeenExactly) {
+  OccupancyGrid g;
+  g.width = g.height = 200;
+  g.resolution_m = 0.1;
+  g.cells.assign(200 * 200, 0);
+  Ranger ranger(g, 0.3);
+  Oracle oracle(g);
+  Rng rng(5);
+  std::vector<RangeTarget> targets;
+  for (int i = 0; i < 40; ++i) {
+    const Vec2 c(rng.Uniform(2, 18), rng.Uniform(2, 18));
+    const double a = rng.Uniform(-M_PI, M_PI);
+    targets.push_back({c, std::cos(a), std::sin(a)});
+    oracle.AddRobot(c, a, 0.3);
+  }
+  ranger.SetTargets(targets);
+  std::vector<int> nearby;
+  for (int i = 0; i < 2000; ++i) {
+    const Vec2 o(rng.Uniform(1, 19), rng.Uniform(1, 19));
+    bool inside = false;
+    for (const auto& t : targets) inside |= (t.center_m - o).norm() < 0.45;
+    if (inside) continue;
+    const Vec2 d = Heading(rng.Uniform(-M_PI, M_PI));
+    ranger.Nearby(o, 5.0, -1, nearby);
+    const double ours = std::min(ranger.CastGrid(o, d, 5.0), ranger.CastTargets(o, d, nearby, 5.0));
+    ASSERT_NEAR(ours, oracle.Cast(o, d, 5.0), 1e-3) << o.transpose();
+  }
+  // a robot straight ahead at 2 m: its near face at 1.7 m; the sensing robot ignores itself
+  ranger.SetTargets(std::vector<RangeTarget>{{Vec2(5, 5), 1, 0}, {Vec2(7, 5), 1, 0}});
+  ranger.Nearby(Vec2(5, 5), 5.0, 0, nearby);
+  ASSERT_EQ(nearby, std::vector<int>{1});
+  EXPECT_NEAR(ranger.CastTargets(Vec2(5, 5), Heading(0), nearby, 5.0), 1.7, 1e-12);
+}
+
+}  // namespace
+}  // namespace arena

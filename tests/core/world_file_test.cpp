@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+
+#include "arena/core/error.h"
+#include "arena/core/world_def.h"
+
+namespace arena {
+namespace {
+
+constexpr const char* kWorld = R"(
+map:
+  ascii: |
+    ##########
+    #........#
+    #........#
+    #........#
+    ##########
+  resolution_m: 1.0
+  origin_m: [10, 20]
+zones:
+  - {name: home, min_m: [11, 21], max_m: [14, 24]}
+  - {name: goal, min_m: [16, 21], max_m: [19, 24]}
+robots:
+  count: 3
+  footprint_m: 0.5
+  max_speed_mps: 2.0
+  sensors: [position, sonar, laser]
+noise:
+  position_variance_m2: 4
+  compass_stddev_rad: 0.1
+  drift_m_per_sqrt_m: 0.05
+physics:
+  substeps: 5
+)";
+
+TEST(WorldFile, ParsesEveryKey) {
+  const WorldDef def = ParseWorld(kWorld, ".");
+  EXPECT_EQ(def.grid.width, 10);
+  EXPECT_EQ(def.grid.origin_m, Vec2(10, 20));
+  ASSERT_EQ(def.zones.size(), 2u);
+  EXPECT_EQ(def.zones[1].name, "goal");
+  EXPECT_EQ(def.zones[1].rect.max_m, Vec2(19, 24));
+  EXPECT_EQ(def.robots.count, 3);
+  EXPECT_DOUBLE_EQ(def.robots.footprint_m, 0.5);
+  EXPECT_DOUBLE_EQ(def.robots.max_speed_mps, 2.0);
+  EXPECT_DOUBLE_EQ(def.robots.max_turn_rate_radps, RobotsDef{}.max_turn_rate_radps);
+  EXPECT_TRUE(def.robots.sensors.laser);
+  EXPECT_FALSE(def.robots.sensors.compass);
+  EXPECT_DOUBLE_EQ(def.noise.position_variance_m2, 4.0);
+  EXPECT_DOUBLE_EQ(def.noise.drift_m_per_sqrt_m, 0.05);
+  EXPECT_EQ(def.physics.substeps, 5);
+  EXPECT_EQ(def.ZoneIndex("home"), 0);
+}
+
+TEST(WorldFile, DefaultsWhenKeysAreAbsent) {
+  const WorldDef def = ParseWorld("map: {ascii: \"....\\n....\\n\", resolution_m: 2}\nrobots: {count: 0}\n", ".");
+  EXPECT_DOUBLE_EQ(def.robots.footprint_m, 0.6);
+  EXPECT_EQ(def.physics.substeps, PhysicsDef{}.substeps);
+  EXPECT_TRUE(def.robots.sensors.sonar);
+  EXPECT_FALSE(def.robots.sensors.laser);
+}
+
+// the problem text of the error, which must name the world file (or the map file it names)
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    ParseWorld(yaml, ".", "test.yaml");
+  } catch (const LoadError& e) {
+    if (e.file() != "test.yaml") return e.file() + ": " + e.problem();
+    return e.problem();
+  }
+  return "no error";
+}
+
+TEST(WorldFile, ErrorsNameTheKey) {
+  const std::string map = "map: {ascii: \"......\\n......\\n......\\n\", resolution_m: 1}\n";
+  EXPECT_NE(ErrorOf(map + "robots: {count: 1, colour: red}\n").find("unknown key 'robots.colour'"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "speed: 3\n").find("unknown key 'speed'"), std::string::npos);
+  EXPECT_NE(ErrorOf("robots: {count: 1}\n").find("missing key 'map'"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "robots: {count: many}\n").find("robots.count"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "robots: {count: 1, start_zone: nowhere}\n").find("nowhere"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "physics: {substeps: 0}\n").find("physics.substeps"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "noise: {position_variance_m2: -1}\n").find("position_variance_m2"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "robots: {count: 0, sensors: [sonar, radar]}\n").find("radar"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "zones: [{name: a, min_m: [0, 0], max_m: [9, 9]}]\nrobots: {count: 0}\n").find("outside the map"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(map + "zones: [{name: a, min_m: [2, 2], max_m: [1, 1]}]\nrobots: {count: 0}\n").find("min_m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(map + "robots: {count: 2, poses: [[1, 1, 0]]}\n").find("does not match"), std::string::npos);
+  EXPECT_NE(ErrorOf("map: {image: a.png, ros: b.yaml}\n").find("exactly one"), std::string::npos);
+  EXPECT_EQ(ErrorOf("map: {image: /no/such/file.png}\n"), "/no/such/file.png: map image not found");
+  EXPECT_NE(ErrorOf("map: [1, 2\n").find("invalid YAML"), std::string::npos);
+  std::string nine = map + "zones:\n";
+  for (int i = 0; i < 9; ++i) nine += "  - {name: z" + std::to_string(i) + ", min_m: [0, 0], max_m: [1, 1]}\n";
+  EXPECT_NE(ErrorOf(nine + "robots: {count: 0}\n").find("at most 8"), std::string::npos);
+}
+
+TEST(WorldFile, MissingFileIsAnError) {
+  EXPECT_THROW(LoadWorldFile("/no/such/world.yaml"), LoadError);
+}
+
+TEST(WorldFile, ShippedWorldsLoad) {
+  for (const char* name : {"easy", "hard"}) {
+    const WorldDef def = LoadWorldFile(std::string(ARENA_SOURCE_DIR) + "/maps/" + name + ".yaml");
+    EXPECT_NEAR(def.grid.width_m(), 33.33, 0.01) << name;
+    EXPECT_GE(def.ZoneIndex("home"), 0);
+    EXPECT_GE(def.ZoneIndex("goal"), 0);
+  }
+}
+
+}  // namespace
+}  // namespace arena

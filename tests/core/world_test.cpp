@@ -1,0 +1,237 @@
+#include "arena/core/world.h"
+
+#include <gtest/gtest.h>
+
+#include "arena/core/error.h"
+
+namespace arena {
+namespace {
+
+// 20 m x 10 m room with walls all round, home on the left and goal on the right
+constexpr const char* kRoom = R"(
+map:
+  ascii: |
+    ####################
+    #..................#
+    #..................#
+    #..................#
+    #..................#
+    #..................#
+    #..................#
+    #..................#
+    #..................#
+    ####################
+  resolution_m: 1.0
+zones:
+  - {name: home, min_m: [1, 1], max_m: [5, 9]}
+  - {name: goal, min_m: [15, 1], max_m: [19, 9]}
+  - {name: middle, min_m: [8, 1], max_m: [12, 9]}
+robots:
+  sensors: [position, compass, odometry, sonar, laser, regions, landmarks]
+)";
+
+WorldDef Room(const std::string& robots_yaml) {
+  std::string text = kRoom;
+  text += "  " + robots_yaml + "\n";
+  return ParseWorld(text, ".");
+}
+
+TEST(World, RandomStartPosesAreInsideHomeAndDoNotOverlap) {
+  WorldDef def = Room("count: 20");
+  World world(def, 9);
+  for (int i = 0; i < 20; ++i) {
+    const RobotState& r = world.robot(i);
+    EXPECT_TRUE(def.zones[0].rect.Contains(r.position_m));
+    for (int j = 0; j < i; ++j)
+      EXPECT_FALSE(SquaresOverlap(r.position_m, r.angle_rad, world.robot(j).position_m, world.robot(j).angle_rad, 0.3));
+  }
+  // the seed decides the poses
+  World same(def, 9), other(def, 10);
+  EXPECT_EQ(same.robot(5).position_m, world.robot(5).position_m);
+  EXPECT_NE(other.robot(5).position_m, world.robot(5).position_m);
+}
+
+TEST(World, TooManyRobotsForTheZoneIsAnError) {
+  EXPECT_THROW(World(Room("count: 200"), 1), LoadError);
+}
+
+TEST(World, DemandsMoveTheRobotAndAreClamped) {
+  World world(Room("poses: [[10, 5, 0]]"), 1);
+  EXPECT_TRUE(world.SetDemand(0, 1.0, 0.0));
+  for (int t = 0; t < 10; ++t) world.Step();
+  EXPECT_NEAR(world.robot(0).position_m.x(), 11.0, 0.02);
+  EXPECT_NEAR(world.reading(0).speed_mps, 1.0, 0.02);
+  EXPECT_FALSE(world.SetDemand(0, 1e9, -1e9)) << "clamped";
+  EXPECT_DOUBLE_EQ(world.robot(0).demand_speed_mps, world.def().robots.max_speed_mps);
+  EXPECT_DOUBLE_EQ(world.robot(0).demand_turn_radps, -world.def().robots.max_turn_rate_radps);
+  EXPECT_FALSE(world.SetDemand(0, NAN, 0.0)) << "refused";
+  EXPECT_DOUBLE_EQ(world.robot(0).demand_speed_mps, world.def().robots.max_speed_mps) << "the last demand stays";
+  world.SetDemand(0, 0.0, 1.0);
+  world.Step();
+  EXPECT_NEAR(world.reading(0).turn_rate_radps, 1.0, 0.02);
+}
+
+TEST(World, BumpingAWallStallsUntilTheRobotTurnsAway) {
+  World world(Room("poses: [[17, 5, 0]]"), 1);
+  world.SetDemand(0, 1.0, 0.0);
+  for (int t = 0; t < 40; ++t) world.Step();
+  EXPECT_TRUE(world.robot(0).stalled);
+  EXPECT_LT(world.robot(0).position_m.x(), 19.0 - 0.29) << "the wall holds";
+  EXPECT_NEAR(world.reading(0).speed_mps, 0.0, 0.05) << "stuck: the encoders read no motion";
+  EXPECT_DOUBLE_EQ(world.reading(0).sonar_m[3], kSonarMin_m) << "closer than the sonar minimum";
+  // the wall resists the turn (friction) but cannot stop it; then the robot drives away
+  const double pressed_x = world.robot(0).position_m.x();
+  world.SetDemand(0, 0.0, M_PI);
+  for (int t = 0; t < 60 && std::cos(world.robot(0).angle_rad) > -0.95; ++t) world.Step();
+  ASSERT_LT(std::cos(world.robot(0).angle_rad), -0.95) << "turned round";
+  world.SetDemand(0, 1.0, 0.0);
+  for (int t = 0; t < 10; ++t) world.Step();
+  EXPECT_FALSE(world.robot(0).stalled);
+  EXPECT_LT(world.robot(0).position_m.x(), pressed_x - 0.9);
+  EXPECT_GT(world.task().stalled_robot_ticks, 0);
+}
+
+TEST(World, RobotsCollideWithEachOther) {
+  World world(Room("poses: [[8, 5, 0], [12, 5, 3.14159265]]"), 1);
+  world.SetDemand(0, 1.0, 0.0);
+  world.SetDemand(1, 1.0, 0.0);
+  for (int t = 0; t < 40; ++t) world.Step();
+  EXPECT_TRUE(world.robot(0).stalled && world.robot(1).stalled);
+  EXPECT_GE((world.robot(0).position_m - world.robot(1).position_m).norm(), 0.58);
+}
+
+TEST(World, SonarAndLaserSeeWallsAndRobotsAtTheirRates) {
+  World world(Room("poses: [[10, 5, 0], [13, 5, 0]]"), 1);
+  const SensorReading& s = world.reading(0);
+  EXPECT_NEAR(s.sonar_m[3], 2.7, 1e-6) << "robot 1's back face";
+  EXPECT_NEAR(s.sonar_m[6], 4.0, 1e-6) << "left wall at y = 9";
+  EXPECT_NEAR(s.sonar_m[0], 4.0, 1e-6) << "right wall at y = 1";
+  ASSERT_EQ(s.laser_m.size(), size_t(kLaserBeams));
+  EXPECT_NEAR(s.laser_m[180], 2.7, 1e-5);
+  EXPECT_NEAR(s.laser_m[0], 4.0, 1e-5) << "-90 degrees";
+  EXPECT_NEAR(s.laser_m[360], 4.0, 1e-5) << "+90 degrees";
+  EXPECT_NEAR(world.reading(1).sonar_m[3], 5.0, 1e-9) << "the far wall is beyond 5 m";
+  EXPECT_NEAR(world.reading(1).laser_m[180], 6.0, 1e-5);
+  // laser and regions at 5 Hz, the rest at 10 Hz
+  EXPECT_TRUE(s.laser_fresh && s.regions_fresh);
+  world.Step();
+  EXPECT_FALSE(world.reading(0).laser_fresh || world.reading(0).regions_fresh);
+  EXPECT_EQ(world.reading(0).tick, 1);
+  world.Step();
+  EXPECT_TRUE(world.reading(0).laser_fresh && world.reading(0).regions_fresh);
+  EXPECT_DOUBLE_EQ(world.reading(0).time_s, 0.2);
+}
+
+TEST(World, RegionsAndLandmarks) {
+  World world(Room("poses: [[10, 5, 1.5707963267948966]]"), 1);
+  const SensorReading& s = world.reading(0);
+  EXPECT_FALSE(s.regions[0]);
+  EXPECT_FALSE(s.regions[1]);
+  EXPECT_TRUE(s.regions[2]) << "in the middle zone";
+  EXPECT_FALSE(s.regions[7]);
+  // facing +y: home (centre 3, 5) is to the left (+90 deg), goal (17, 5) to the right
+  EXPECT_NEAR(s.home_bearing_rad, M_PI / 2, 1e-9);
+  EXPECT_NEAR(s.goal_bearing_rad, -M_PI / 2, 1e-9);
+  EXPECT_NEAR(s.heading_rad, M_PI / 2, 1e-6);
+}
+
+TEST(World, TransportTask) {
+  World world(Room("poses: [[13, 5, 0]]"), 1);
+  world.SetDemand(0, 1.0, 0.0);
+  while (!world.robot(0).loaded && world.tick() < 100) world.Step();
+  ASSERT_TRUE(world.robot(0).loaded);
+  ASSERT_TRUE(world.task().first_goal_s.has_value());
+  EXPECT_NEAR(*world.task().first_goal_s, 2.0, 0.11);
+  EXPECT_EQ(world.task().first_goal_robot, 0);
+  // turn round and drive home: one delivery
+  world.SetDemand(0, 0.0, M_PI);
+  for (int t = 0; t < 10; ++t) world.Step();
+  world.SetDemand(0, 1.5, 0.0);
+  while (world.robot(0).loaded && world.tick() < 400) world.Step();
+  EXPECT_FALSE(world.robot(0).loaded);
+  EXPECT_EQ(world.robot(0).deliveries, 1);
+  EXPECT_EQ(world.task().deliveries, 1);
+  // staying at home delivers nothing more
+  for (int t = 0; t < 10; ++t) world.Step();
+  EXPECT_EQ(world.task().deliveries, 1);
+}
+
+TEST(World, BrokenRobotStops) {
+  World world(Room("poses: [[10, 5, 0]]"), 1);
+  world.SetDemand(0, 1.0, 0.5);
+  world.SetBroken(0);
+  world.SetDemand(0, 1.0, 0.5);
+  const Vec2 before = world.robot(0).position_m;
+  for (int t = 0; t < 10; ++t) world.Step();
+  EXPECT_LT((world.robot(0).position_m - before).norm(), 1e-6);
+}
+
+TEST(World, PositionNoiseHasTheConfiguredVariance) {
+  WorldDef def = Room("poses: [[10, 5, 0]]");
+  def.noise.position_variance_m2 = 4.0;
+  def.noise.compass_stddev_rad = 0.1;
+  World world(def, 3);
+  const int n = 20000;
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sh2 = 0;
+  for (int t = 0; t < n; ++t) {
+    world.Step();
+    const Vec2 e = world.reading(0).position_m - world.robot(0).position_m;
+    sx += e.x();
+    sy += e.y();
+    sxx += e.x() * e.x();
+    syy += e.y() * e.y();
+    const double h = WrapAngle(world.reading(0).heading_rad - world.robot(0).angle_rad);
+    sh2 += h * h;
+  }
+  EXPECT_NEAR(sx / n, 0.0, 0.05);
+  EXPECT_NEAR(sy / n, 0.0, 0.05);
+  EXPECT_NEAR(sxx / n, 4.0, 0.15);
+  EXPECT_NEAR(syy / n, 4.0, 0.15);
+  EXPECT_NEAR(std::sqrt(sh2 / n), 0.1, 0.005);
+}
+
+TEST(World, OdometricDriftGrowsWithDistance) {
+  // many robots drive the same distance: the drift's variance is drift^2 * distance per axis
+  WorldDef def = Room("count: 12");
+  def.noise.drift_m_per_sqrt_m = 0.1;
+  def.robots.sensors.sonar = false;
+  double sum2 = 0;
+  int samples = 0;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    World world(def, seed);
+    for (int t = 0; t < 20; ++t) {
+      for (int i = 0; i < world.robot_count(); ++i) world.SetDemand(i, 0.5, 2.0);  // circles in place
+      world.Step();
+    }
+    for (int i = 0; i < world.robot_count(); ++i) {
+      const RobotState& r = world.robot(i);
+      sum2 += r.drift_m.squaredNorm() / r.odometer_m;
+      ++samples;
+      EXPECT_LT((world.reading(i).position_m - r.position_m - r.drift_m).norm(), 1e-12);
+    }
+  }
+  EXPECT_NEAR(sum2 / samples, 2 * 0.1 * 0.1, 0.004);
+}
+
+TEST(World, SameSeedAndDemandsGiveTheSameStateHash) {
+  WorldDef def = Room("count: 15");
+  def.noise.position_variance_m2 = 1.0;
+  auto run = [&](uint64_t seed) {
+    World world(def, seed);
+    for (int t = 0; t < 300; ++t) {
+      for (int i = 0; i < world.robot_count(); ++i) {
+        const SensorReading& s = world.reading(i);
+        const bool blocked = s.sonar_m[3] < 1.0;
+        world.SetDemand(i, blocked ? 0.0 : 1.2, blocked ? 1.5 : 0.2 * std::sin(s.position_m.x()));
+      }
+      world.Step();
+    }
+    return world.StateHash();
+  };
+  const uint64_t a = run(4);
+  EXPECT_EQ(a, run(4));
+  EXPECT_NE(a, run(5));
+}
+
+}  // namespace
+}  // namespace arena
