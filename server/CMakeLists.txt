@@ -19,4 +19,11 @@ if(ARENA_WITH_RENDER)
   target_link_libraries(arena_render PUBLIC arena::core PRIVATE ${OpenCV_LIBS})
 endif()
 
+# arena::net: sessions, ticks and the crumb channel over Boost.Asio
+add_library(arena_net src/net/server.cpp src/net/session.cpp)
+add_library(arena::net ALIAS arena_net)
+target_include_directories(arena_net PUBLIC include)
+target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE Boost::headers spdlog::spdlog
+                      nlohmann_json::nlohmann_json Threads::Threads)
+
 add_subdirectory(app)

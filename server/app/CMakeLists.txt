@@ -1,3 +1,10 @@
+add_executable(arena-server arena_server.cpp)
+target_link_libraries(arena-server PRIVATE arena::net arena::core CLI11::CLI11 spdlog::spdlog)
+if(ARENA_WITH_RENDER)
+  target_link_libraries(arena-server PRIVATE arena::render)
+  target_compile_definitions(arena-server PRIVATE ARENA_HAVE_RENDER)
+endif()
+
 if(ARENA_WITH_RENDER)
   add_executable(arena-demo arena_demo.cpp)
   target_link_libraries(arena-demo PRIVATE arena::core arena::render CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,0 +1,90 @@
+// arena-server: loads a world and serves robot controllers over TCP (protocol/PROTOCOL.md).
+// The first stdout line says where it listens:
+//   arena-server listening tcp=HOST:PORT udp=PORT run=RUNID
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "arena/core/error.h"
+#include "arena/core/world.h"
+#include "arena/net/server.h"
+#ifdef ARENA_HAVE_RENDER
+#include "arena/render/png_canvas.h"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"Arena simulation server: robots in a bitmap world, controllers over TCP."};
+  std::string world_path, mode = "lockstep", log_level = "info", screenshot, video;
+  arena::net::ServerOptions opt;
+  int robots = 0;
+  double noise_variance = -1;
+  app.add_option("--world", world_path, "world file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--host", opt.host, "listen address (loopback by default)");
+  app.add_option("--port", opt.port, "TCP port; 0 picks a free one");
+  app.add_option("--crumb-port", opt.crumb_port, "UDP crumb channel port; 0 picks a free one");
+  app.add_option("--crumb-address", opt.crumb_address, "broadcast address controllers send crumbs to");
+  app.add_option("--mode", mode, "realtime or lockstep")->check(CLI::IsMember({"realtime", "lockstep"}));
+  app.add_option("--seed", opt.seed, "random seed of the run (start poses, noise)");
+  app.add_option("--speedup", opt.speedup, "realtime: simulated seconds per wall second")->check(CLI::PositiveNumber);
+  app.add_option("--robots", robots, "override the world file's robot count");
+  app.add_option("--noise-variance", noise_variance, "override noise.position_variance_m2 (m^2)");
+  app.add_option("--time-limit", opt.time_limit_s, "end after this many simulated seconds (0: none)");
+  app.add_option("--goal-window", opt.goal_window_s, "end this many seconds after the first goal (<0: never)");
+  app.add_option("--deadline", opt.deadline_s, "lockstep: wall seconds a controller may take per tick");
+  app.add_option("--wait-for", opt.wait_for, "start once this many robots are claimed (-1: all)");
+  app.add_option("--start-timeout", opt.start_timeout_s, "start anyway after this many seconds");
+  app.add_option("--max-connections", opt.max_connections, "cap on simultaneous connections");
+  app.add_option("--crumb-lifetime", opt.crumb_lifetime_s, "seconds a crumb is drawn after it was dropped");
+  app.add_option("--run-id", opt.run_id, "run id carried by crumb datagrams (default: random)");
+  app.add_option("--screenshot", screenshot, "write a PNG of the final state");
+  app.add_option("--video", video, "write an MJPG video (AVI), one frame per tick");
+  app.add_option("--metrics", opt.metrics_path, "write metrics (JSON) at the end");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+  CLI11_PARSE(app, argc, argv);
+
+  auto logger = spdlog::stderr_color_mt("arena-server");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  opt.mode = mode == "realtime" ? arena::protocol::Mode::kRealtime : arena::protocol::Mode::kLockstep;
+  opt.world_name = world_path;
+  try {
+    arena::WorldDef def = arena::LoadWorldFile(world_path);
+    if (robots > 0) {
+      def.robots.count = robots;
+      def.robots.poses.clear();
+    }
+    if (noise_variance >= 0) def.noise.position_variance_m2 = noise_variance;
+    arena::net::ServerHooks hooks;
+#ifdef ARENA_HAVE_RENDER
+    std::unique_ptr<arena::VideoRecorder> recorder;
+    if (!video.empty()) {
+      recorder = std::make_unique<arena::VideoRecorder>(video, def.grid.Bounds(), 1.0 / def.physics.tick_s);
+      hooks.on_tick = [&](const arena::World& w, std::span<const arena::CrumbMark> crumbs) {
+        recorder->AddFrame(w, {.crumbs = crumbs, .caption = "t=" + std::to_string(int(w.time_s())) + " s"});
+      };
+    }
+    if (!screenshot.empty())
+      hooks.on_end = [&](const arena::World& w, std::span<const arena::CrumbMark> crumbs) {
+        arena::SaveScreenshot(w, {.crumbs = crumbs, .caption = world_path + "  t=" + std::to_string(int(w.time_s())) +
+                                                               " s  deliveries=" + std::to_string(w.task().deliveries)},
+                              screenshot);
+      };
+#else
+    if (!video.empty() || !screenshot.empty()) throw std::runtime_error("this build has no renderer (OpenCV)");
+#endif
+    arena::net::Server server(std::move(def), opt, hooks);
+    std::cout << "arena-server listening tcp=" << opt.host << ":" << server.tcp_port() << " udp=" << server.udp_port()
+              << " run=" << server.run_id() << std::endl;
+    const std::string reason = server.Run();
+    spdlog::info("done: {}", reason);
+  } catch (const arena::LoadError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,158 @@
+#include "session.h"
+
+#include <spdlog/spdlog.h>
+
+namespace arena::net {
+
+namespace asio = boost::asio;
+using protocol::ErrorCode;
+
+Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, SessionLimits limits)
+    : socket_(std::move(socket)), join_timer_(socket_.get_executor()), host_(host), id_(id), limits_(limits) {
+  boost::system::error_code ec;
+  const auto endpoint = socket_.remote_endpoint(ec);
+  peer_ = ec ? "?" : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+  socket_.set_option(asio::ip::tcp::no_delay(true), ec);
+  tokens_ = limits_.burst_per_robot;
+  last_refill_ = std::chrono::steady_clock::now();
+}
+
+void Session::Start(std::string greeting) {
+  Send(std::move(greeting));
+  join_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(limits_.join_timeout_s)));
+  join_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+    if (!ec && !self->joined_ && !self->closed_)
+      self->SendError(ErrorCode::kNotJoined, "no join within " + std::to_string(self->limits_.join_timeout_s) + " s",
+                      true);
+  });
+  Read();
+}
+
+void Session::SetJoined(std::string name, std::vector<int> robots) {
+  joined_ = true;
+  name_ = std::move(name);
+  robots_ = std::move(robots);
+  join_timer_.cancel();
+  // the token bucket scales with the robots this connection drives
+  tokens_ = limits_.burst_per_robot * robots_.size();
+}
+
+void Session::Read() {
+  socket_.async_read_some(asio::buffer(read_buffer_), [self = shared_from_this()](boost::system::error_code ec, size_t n) {
+    if (self->closed_) return;
+    if (ec) {
+      self->Close();
+      return;
+    }
+    self->HandleBytes(std::string_view(self->read_buffer_.data(), n));
+    if (!self->closed_ && !self->close_after_write_) self->Read();
+  });
+}
+
+bool Session::TakeToken() {
+  const auto now = std::chrono::steady_clock::now();
+  const double robots = std::max<size_t>(1, robots_.size());
+  tokens_ = std::min(limits_.burst_per_robot * robots,
+                     tokens_ + std::chrono::duration<double>(now - last_refill_).count() * limits_.rate_per_robot_hz * robots);
+  last_refill_ = now;
+  if (tokens_ < 1.0) return false;
+  tokens_ -= 1.0;
+  return true;
+}
+
+void Session::HandleBytes(std::string_view bytes) {
+  framer_.Feed(bytes);
+  while (auto event = framer_.Pop()) {
+    if (closed_ || close_after_write_) return;
+    ++stats_.messages_in;
+    if (event->kind == protocol::FramerEvent::Kind::kLineTooLong) {
+      SendError(ErrorCode::kLineTooLong, "line longer than " + std::to_string(protocol::kMaxLineBytes) +
+                                             " bytes discarded", false);
+      continue;
+    }
+    if (!TakeToken()) {
+      // over the rate: dropped, and said once per burst so the error itself cannot flood
+      if (stats_.rate_limited++ % 100 == 0)
+        SendError(ErrorCode::kRateLimited, "more than " + std::to_string(int(limits_.rate_per_robot_hz)) +
+                                               " messages per robot per second: message dropped", false);
+      continue;
+    }
+    auto decoded = protocol::DecodeClient(event->line);
+    if (!decoded) {
+      SendError(decoded.error().code, decoded.error().message, false);
+      continue;
+    }
+    host_.OnMessage(*this, std::move(decoded).value());
+  }
+}
+
+void Session::Send(std::string line, bool droppable) {
+  if (closed_ || close_after_write_) return;
+  // a slow reader loses its oldest sensor messages first, never anyone else's time
+  if (queue_.size() >= limits_.max_queued_messages) {
+    for (auto it = queue_.begin(); it != queue_.end(); ++it)
+      if (it->droppable) {
+        queued_bytes_ -= it->bytes.size();
+        queue_.erase(it);
+        ++stats_.sensor_dropped;
+        break;
+      }
+  }
+  queued_bytes_ += line.size();
+  queue_.push_back({std::move(line), droppable});
+  ++stats_.messages_out;
+  if (queued_bytes_ + writing_.size() > limits_.max_unsent_bytes) {
+    spdlog::warn("session {} ({}): {} bytes unsent, closing", id_, peer_, queued_bytes_ + writing_.size());
+    Close();
+    return;
+  }
+  Write();
+}
+
+void Session::SendError(ErrorCode code, std::string message, bool fatal, std::optional<int> robot) {
+  ++stats_.errors_sent;
+  spdlog::debug("session {} ({}): error {} {}", id_, peer_, protocol::ToString(code), message);
+  Send(protocol::Encode(protocol::ServerMessage(protocol::Error{code, std::move(message), robot, fatal})));
+  if (fatal) CloseAfterWrite();
+}
+
+void Session::Write() {
+  if (write_in_flight_ || closed_) return;
+  if (queue_.empty()) {
+    if (close_after_write_) Close();
+    return;
+  }
+  // everything queued goes out in one write
+  writing_.clear();
+  for (auto& out : queue_) writing_ += out.bytes;
+  queue_.clear();
+  queued_bytes_ = 0;
+  write_in_flight_ = true;
+  asio::async_write(socket_, asio::buffer(writing_), [self = shared_from_this()](boost::system::error_code ec, size_t) {
+    self->write_in_flight_ = false;
+    self->writing_.clear();
+    if (ec) {
+      self->Close();
+      return;
+    }
+    self->Write();
+  });
+}
+
+void Session::CloseAfterWrite() {
+  close_after_write_ = true;
+  if (!write_in_flight_ && queue_.empty()) Close();
+}
+
+void Session::Close() {
+  if (closed_) return;
+  closed_ = true;
+  boost::system::error_code ec;
+  join_timer_.cancel();
+  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ec);
+  socket_.close(ec);
+  host_.OnClosed(*this);
+}
+
+}  // namespace arena::net

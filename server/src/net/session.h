@@ -1,0 +1,108 @@
+#pragma once
+// One TCP connection to a controller: line framing in, a bounded queue out. A session knows
+// nothing of the simulation; it hands decoded messages to its SessionHost (the Server).
+#include <utility>  // boost 1.74 asio needs std::exchange declared first
+#include <boost/asio.hpp>
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arena/protocol/codec.h"
+#include "arena/protocol/framer.h"
+
+namespace arena::net {
+
+class Session;
+
+/// What a session reports to the server.
+class SessionHost {
+ public:
+  virtual ~SessionHost() = default;
+  virtual void OnMessage(Session& session, protocol::ClientMessage message) = 0;
+  virtual void OnClosed(Session& session) = 0;
+};
+
+struct SessionLimits {
+  size_t max_queued_messages = 64;            ///< beyond this the oldest sensor messages are dropped
+  size_t max_unsent_bytes = size_t(4) << 20;  ///< beyond this the session is closed
+  double rate_per_robot_hz = 100.0;           ///< sustained client messages per robot per second
+  double burst_per_robot = 200.0;             ///< token-bucket depth per robot
+  double join_timeout_s = 10.0;               ///< a connection must join within this
+};
+
+/// Counters a session keeps for the metrics.
+struct SessionStats {
+  uint64_t messages_in = 0, messages_out = 0;
+  uint64_t sensor_dropped = 0;   ///< stale sensor messages dropped for a slow reader
+  uint64_t errors_sent = 0;
+  uint64_t rate_limited = 0;
+};
+
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(boost::asio::ip::tcp::socket socket, SessionHost& host, int id, SessionLimits limits);
+
+  /// Starts reading and the join timer; `greeting` is sent first.
+  void Start(std::string greeting);
+
+  /// Queues a line; droppable lines (sensor messages) are dropped oldest-first when the
+  /// peer reads too slowly.
+  void Send(std::string line, bool droppable = false);
+
+  /// Sends a typed error; a fatal one closes the session once it is written.
+  void SendError(protocol::ErrorCode code, std::string message, bool fatal,
+                 std::optional<int> robot = std::nullopt);
+
+  /// Closes the connection after what is queued has been written.
+  void CloseAfterWrite();
+
+  /// Closes at once.
+  void Close();
+
+  int id() const { return id_; }
+  bool joined() const { return joined_; }
+  bool closed() const { return closed_; }
+  const std::string& name() const { return name_; }
+  const std::vector<int>& robots() const { return robots_; }
+  const SessionStats& stats() const { return stats_; }
+  std::string peer() const { return peer_; }
+
+  /// Records a successful join.
+  void SetJoined(std::string name, std::vector<int> robots);
+
+ private:
+  void Read();
+  void HandleBytes(std::string_view bytes);
+  void Write();
+  bool TakeToken();
+
+  boost::asio::ip::tcp::socket socket_;
+  boost::asio::steady_timer join_timer_;
+  SessionHost& host_;
+  int id_;
+  SessionLimits limits_;
+  protocol::LineFramer framer_;
+  std::array<char, 16384> read_buffer_;
+  struct Outgoing {
+    std::string bytes;
+    bool droppable;
+  };
+  std::deque<Outgoing> queue_;
+  size_t queued_bytes_ = 0;
+  std::string writing_;
+  bool write_in_flight_ = false;
+  bool close_after_write_ = false;
+  bool closed_ = false;
+  bool joined_ = false;
+  std::string name_;
+  std::vector<int> robots_;
+  std::string peer_;
+  double tokens_ = 0;
+  std::chrono::steady_clock::time_point last_refill_;
+  SessionStats stats_;
+};
+
+}  // namespace arena::net
