@@ -1,3 +1,8 @@
+# arena::rng: the seeded generator, header-only, shared by the core and the controllers
+add_library(arena_rng INTERFACE)
+add_library(arena::rng ALIAS arena_rng)
+target_include_directories(arena_rng INTERFACE include)
+
 # arena::core: map, world, robots, sensors, noise, zones and the task. The only Box2D user.
 add_library(arena_core
   src/core/geometry.cpp

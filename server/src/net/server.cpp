@@ -291,9 +291,7 @@ struct Server::Impl : SessionHost {
         auto session = std::make_shared<Session>(std::move(socket), *this, next_session_id++, limits);
         if (int(sessions.size()) >= opt.max_connections) {
           ++refused_connections;
-          session->Start(HelloLine());
-          session->SendError(ErrorCode::kServerFull,
-                             "at most " + std::to_string(opt.max_connections) + " connections", true);
+          session->Refuse(ErrorCode::kServerFull, "at most " + std::to_string(opt.max_connections) + " connections");
         } else {
           sessions[session->id()] = session;
           session->Start(HelloLine());
@@ -328,6 +326,8 @@ struct Server::Impl : SessionHost {
     if (!version || !protocol::IsCompatible(*version))
       return s.SendError(ErrorCode::kVersionMismatch,
                          "server speaks protocol " + std::string(protocol::kVersion) + ", client " + join.protocol, true);
+    if (started && opt.mode == Mode::kLockstep)
+      return s.SendError(ErrorCode::kRobotTaken, "this lockstep run has started: no more joins", false);
     std::vector<int> ids;
     const int n = world.robot_count();
     if (join.robots) {
@@ -359,7 +359,7 @@ struct Server::Impl : SessionHost {
     spdlog::info("session {} ({}) '{}' drives {} robot(s)", s.id(), s.peer(), join.name, ids.size());
     if (!started) {
       if (ClaimedCount() >= opt.wait_for) StartTicks();
-    } else if (opt.mode == Mode::kRealtime) {
+    } else {  // realtime: the robot is live at once
       std::string line;
       for (int id : ids) protocol::EncodeSensor(MakeSensor(id), line);
       s.Send(line, true);
@@ -433,6 +433,8 @@ struct Server::Impl : SessionHost {
   }
 
   void Handle(Session& s, protocol::Bye&) { s.CloseAfterWrite(); }
+
+  double RateClockSeconds() const override { return world.time_s(); }
 
   void OnClosed(Session& s) override {
     for (int robot : s.robots()) {

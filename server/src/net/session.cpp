@@ -14,7 +14,11 @@ Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, Sessio
   peer_ = ec ? "?" : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
   socket_.set_option(asio::ip::tcp::no_delay(true), ec);
   tokens_ = limits_.burst_per_robot;
-  last_refill_ = std::chrono::steady_clock::now();
+  last_refill_s_ = host_.RateClockSeconds();
+}
+
+void Session::Refuse(ErrorCode code, std::string message) {
+  SendError(code, std::move(message), true);
 }
 
 void Session::Start(std::string greeting) {
@@ -51,11 +55,11 @@ void Session::Read() {
 }
 
 bool Session::TakeToken() {
-  const auto now = std::chrono::steady_clock::now();
-  const double robots = std::max<size_t>(1, robots_.size());
-  tokens_ = std::min(limits_.burst_per_robot * robots,
-                     tokens_ + std::chrono::duration<double>(now - last_refill_).count() * limits_.rate_per_robot_hz * robots);
-  last_refill_ = now;
+  // a token bucket in simulated time, so fast lockstep runs are not throttled
+  const double now = host_.RateClockSeconds();
+  const double robots = double(std::max<size_t>(1, robots_.size()));
+  tokens_ = std::min(limits_.burst_per_robot * robots, tokens_ + (now - last_refill_s_) * limits_.rate_per_robot_hz * robots);
+  last_refill_s_ = now;
   if (tokens_ < 1.0) return false;
   tokens_ -= 1.0;
   return true;
@@ -80,7 +84,9 @@ void Session::HandleBytes(std::string_view bytes) {
     }
     auto decoded = protocol::DecodeClient(event->line);
     if (!decoded) {
-      SendError(decoded.error().code, decoded.error().message, false);
+      // a peer that speaks another MAJOR version cannot go on
+      SendError(decoded.error().code, decoded.error().message,
+                decoded.error().code == ErrorCode::kVersionMismatch);
       continue;
     }
     host_.OnMessage(*this, std::move(decoded).value());

@@ -4,7 +4,6 @@
 #include <utility>  // boost 1.74 asio needs std::exchange declared first
 #include <boost/asio.hpp>
 
-#include <chrono>
 #include <deque>
 #include <memory>
 #include <string>
@@ -23,12 +22,14 @@ class SessionHost {
   virtual ~SessionHost() = default;
   virtual void OnMessage(Session& session, protocol::ClientMessage message) = 0;
   virtual void OnClosed(Session& session) = 0;
+  /// The clock the message rate is counted in: simulated seconds (PROTOCOL.md, limits).
+  virtual double RateClockSeconds() const = 0;
 };
 
 struct SessionLimits {
   size_t max_queued_messages = 64;            ///< beyond this the oldest sensor messages are dropped
   size_t max_unsent_bytes = size_t(4) << 20;  ///< beyond this the session is closed
-  double rate_per_robot_hz = 100.0;           ///< sustained client messages per robot per second
+  double rate_per_robot_hz = 100.0;           ///< sustained client messages per robot per simulated second
   double burst_per_robot = 200.0;             ///< token-bucket depth per robot
   double join_timeout_s = 10.0;               ///< a connection must join within this
 };
@@ -47,6 +48,9 @@ class Session : public std::enable_shared_from_this<Session> {
 
   /// Starts reading and the join timer; `greeting` is sent first.
   void Start(std::string greeting);
+
+  /// Refuses the connection: sends one fatal error (no hello) and closes.
+  void Refuse(protocol::ErrorCode code, std::string message);
 
   /// Queues a line; droppable lines (sensor messages) are dropped oldest-first when the
   /// peer reads too slowly.
@@ -101,7 +105,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::vector<int> robots_;
   std::string peer_;
   double tokens_ = 0;
-  std::chrono::steady_clock::time_point last_refill_;
+  double last_refill_s_ = 0.0;
   SessionStats stats_;
 };
 

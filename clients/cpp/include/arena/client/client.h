@@ -1,0 +1,100 @@
+#pragma once
+// The C++ client library: connect to arena-server, join, read typed sensor messages, send
+// demands and reports (protocol/PROTOCOL.md). Blocking, one thread, POSIX sockets: a
+// controller is a plain loop.
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "arena/protocol/codec.h"
+#include "arena/protocol/framer.h"
+
+namespace arena::client {
+
+/// A failure talking to the server: the protocol error code when the server sent one.
+class ClientError : public std::runtime_error {
+ public:
+  ClientError(std::optional<protocol::ErrorCode> code, const std::string& message)
+      : std::runtime_error(message), code_(code) {}
+  std::optional<protocol::ErrorCode> code() const { return code_; }
+
+ private:
+  std::optional<protocol::ErrorCode> code_;
+};
+
+struct ConnectOptions {
+  std::string host = "127.0.0.1";
+  uint16_t port = 0;
+  std::string name = "cpp-client";  ///< shown in the server's logs and metrics
+  std::vector<int> robots;          ///< ids to claim; empty: claim `count` free robots
+  int count = 1;
+  double timeout_s = 10.0;          ///< for connecting and the handshake
+};
+
+class Client {
+ public:
+  /// Connects, reads hello, joins and waits for welcome; throws ClientError.
+  explicit Client(const ConnectOptions& options);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  const protocol::Hello& hello() const { return hello_; }
+  const protocol::Welcome& welcome() const { return welcome_; }
+  bool lockstep() const { return welcome_.mode == protocol::Mode::kLockstep; }
+
+  /// Blocks for the next sensor message (of any owned robot); std::nullopt when the run
+  /// ended or the server closed the connection. Non-fatal errors are kept in errors();
+  /// a fatal error throws ClientError. timeout_s < 0 waits for ever.
+  std::optional<protocol::Sensor> NextSensor(double timeout_s = -1);
+
+  /// Sends a demand answering the sensor message of `tick`; in lockstep, `crumbs` are the
+  /// datagrams this robot broadcast while handling that tick.
+  void SendDemand(int robot, int64_t tick, double speed_mps, double turn_rate_radps,
+                  const std::vector<protocol::CrumbDatagram>& crumbs = {});
+
+  /// Sends controller statistics for the server's metrics.
+  void SendReport(int robot, const std::map<std::string, double>& values);
+
+  /// Asks the server for datagrams UDP lost; blocks for the answer (other messages that
+  /// arrive meanwhile are kept for NextSensor).
+  std::vector<protocol::CrumbDatagram> Fetch(const std::vector<protocol::DatagramId>& ids, double timeout_s = 5.0);
+
+  /// Says goodbye and closes.
+  void Bye();
+
+  /// Non-fatal errors the server sent, oldest first.
+  const std::vector<protocol::Error>& errors() const { return errors_; }
+  /// Why the run ended, once it has.
+  const std::optional<protocol::End>& end() const { return end_; }
+
+  /// Sends one raw line (for conformance tests of the server).
+  void SendRaw(const std::string& line);
+  /// Blocks for the next server message of any type; std::nullopt on close or timeout.
+  std::optional<protocol::ServerMessage> NextMessage(double timeout_s = -1);
+
+ private:
+  std::optional<protocol::ServerMessage> ReadMessage(double timeout_s);
+
+  int fd_ = -1;
+  protocol::LineFramer framer_;
+  std::deque<protocol::ServerMessage> backlog_;
+  protocol::Hello hello_;
+  protocol::Welcome welcome_;
+  std::vector<protocol::Error> errors_;
+  std::optional<protocol::End> end_;
+  std::string out_;
+};
+
+/// Where to find a server: "HOST:PORT", or the first line arena-server prints.
+struct ServerAddress {
+  std::string host;
+  uint16_t port;
+};
+ServerAddress ParseAddress(const std::string& text);
+
+}  // namespace arena::client

@@ -1,0 +1,193 @@
+#include "arena/client/client.h"
+
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <regex>
+
+namespace arena::client {
+
+using protocol::ErrorCode;
+using Clock = std::chrono::steady_clock;
+
+ServerAddress ParseAddress(const std::string& text) {
+  static const std::regex kTcp(R"(tcp=([^ :]+):(\d+))"), kPlain(R"(^([^ :]+):(\d+)$)");
+  std::smatch m;
+  if (std::regex_search(text, m, kTcp) || std::regex_match(text, m, kPlain))
+    return {m[1].str(), uint16_t(std::stoi(m[2].str()))};
+  throw ClientError(std::nullopt, "not a server address (HOST:PORT): '" + text + "'");
+}
+
+Client::Client(const ConnectOptions& options) {
+  // connect
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  if (int rc = getaddrinfo(options.host.c_str(), std::to_string(options.port).c_str(), &hints, &found); rc != 0)
+    throw ClientError(std::nullopt, "cannot resolve " + options.host + ": " + gai_strerror(rc));
+  std::string last_error = "no address";
+  for (addrinfo* a = found; a && fd_ < 0; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) continue;
+    if (::connect(fd, a->ai_addr, a->ai_addrlen) == 0) {
+      fd_ = fd;
+    } else {
+      last_error = std::strerror(errno);
+      ::close(fd);
+    }
+  }
+  freeaddrinfo(found);
+  if (fd_ < 0)
+    throw ClientError(std::nullopt, "cannot connect to " + options.host + ":" + std::to_string(options.port) + ": " +
+                                        last_error);
+  const int one = 1;
+  setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+
+  // the handshake: hello, join, welcome
+  auto first = ReadMessage(options.timeout_s);
+  if (!first) throw ClientError(std::nullopt, "no hello from the server");
+  if (auto* e = std::get_if<protocol::Error>(&*first)) throw ClientError(e->code, "server refused: " + e->message);
+  if (!std::holds_alternative<protocol::Hello>(*first)) throw ClientError(std::nullopt, "server did not start with hello");
+  hello_ = std::get<protocol::Hello>(*first);
+  protocol::Join join;
+  join.name = options.name;
+  if (options.robots.empty()) join.count = options.count;
+  else join.robots = options.robots;
+  SendRaw(protocol::Encode(protocol::ClientMessage(join)));
+  while (true) {
+    auto reply = ReadMessage(options.timeout_s);
+    if (!reply) throw ClientError(std::nullopt, "no welcome from the server");
+    if (auto* w = std::get_if<protocol::Welcome>(&*reply)) {
+      welcome_ = *w;
+      break;
+    }
+    if (auto* e = std::get_if<protocol::Error>(&*reply)) throw ClientError(e->code, "join refused: " + e->message);
+    backlog_.push_back(std::move(*reply));
+  }
+}
+
+Client::~Client() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void Client::SendRaw(const std::string& line) {
+  size_t sent = 0;
+  while (sent < line.size()) {
+    const ssize_t n = ::send(fd_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw ClientError(std::nullopt, std::string("send: ") + std::strerror(errno));
+    }
+    sent += size_t(n);
+  }
+}
+
+std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  char buffer[65536];
+  while (true) {
+    while (auto event = framer_.Pop()) {
+      if (event->kind == protocol::FramerEvent::Kind::kLineTooLong)
+        throw ClientError(ErrorCode::kLineTooLong, "the server sent an over-long line");
+      auto decoded = protocol::DecodeServer(event->line);
+      if (!decoded) throw ClientError(decoded.error().code, "bad message from the server: " + decoded.error().message);
+      return std::move(decoded).value();
+    }
+    if (fd_ < 0) return std::nullopt;
+    int wait_ms = -1;
+    if (timeout_s >= 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      if (left < 0) return std::nullopt;
+      wait_ms = int(left);
+    }
+    pollfd p{fd_, POLLIN, 0};
+    const int ready = ::poll(&p, 1, wait_ms);
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready == 0) return std::nullopt;
+    const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd_);
+      fd_ = -1;
+      continue;  // hand out what is already framed, then report the close
+    }
+    framer_.Feed(std::string_view(buffer, size_t(n)));
+  }
+}
+
+std::optional<protocol::ServerMessage> Client::NextMessage(double timeout_s) {
+  if (!backlog_.empty()) {
+    auto m = std::move(backlog_.front());
+    backlog_.pop_front();
+    return m;
+  }
+  return ReadMessage(timeout_s);
+}
+
+std::optional<protocol::Sensor> Client::NextSensor(double timeout_s) {
+  while (true) {
+    auto message = NextMessage(timeout_s);
+    if (!message) return std::nullopt;
+    if (auto* s = std::get_if<protocol::Sensor>(&*message)) return std::move(*s);
+    if (auto* e = std::get_if<protocol::Error>(&*message)) {
+      if (e->fatal) throw ClientError(e->code, "server: " + e->message);
+      errors_.push_back(*e);
+      continue;
+    }
+    if (auto* end = std::get_if<protocol::End>(&*message)) {
+      end_ = *end;
+      return std::nullopt;
+    }
+  }
+}
+
+void Client::SendDemand(int robot, int64_t tick, double speed_mps, double turn_rate_radps,
+                        const std::vector<protocol::CrumbDatagram>& crumbs) {
+  protocol::Demand d{robot, tick, speed_mps, turn_rate_radps, std::nullopt};
+  if (lockstep() && !crumbs.empty()) d.crumbs = crumbs;
+  out_.clear();
+  protocol::EncodeTo(protocol::ClientMessage(std::move(d)), out_);
+  SendRaw(out_);
+}
+
+void Client::SendReport(int robot, const std::map<std::string, double>& values) {
+  SendRaw(protocol::Encode(protocol::ClientMessage(protocol::Report{robot, values})));
+}
+
+std::vector<protocol::CrumbDatagram> Client::Fetch(const std::vector<protocol::DatagramId>& ids, double timeout_s) {
+  SendRaw(protocol::Encode(protocol::ClientMessage(protocol::Fetch{ids})));
+  std::deque<protocol::ServerMessage> kept;
+  std::vector<protocol::CrumbDatagram> result;
+  while (true) {
+    auto m = ReadMessage(timeout_s);
+    if (!m) break;
+    if (auto* d = std::get_if<protocol::Datagrams>(&*m)) {
+      result = std::move(d->items);
+      break;
+    }
+    kept.push_back(std::move(*m));
+  }
+  // messages that overtook the answer stay in order for NextSensor
+  for (auto it = kept.rbegin(); it != kept.rend(); ++it) backlog_.push_front(std::move(*it));
+  return result;
+}
+
+void Client::Bye() {
+  if (fd_ < 0) return;
+  try {
+    SendRaw(protocol::Encode(protocol::ClientMessage(protocol::Bye{})));
+  } catch (const ClientError&) {
+  }
+  ::shutdown(fd_, SHUT_WR);
+}
+
+}  // namespace arena::client

@@ -1,0 +1,127 @@
+#include "arena/client/crumb_channel.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+
+namespace arena::client {
+
+CrumbChannel::CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run)
+    : port_(port), address_(broadcast_address), run_(std::move(run)) {
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd_ < 0) throw ClientError(std::nullopt, std::string("crumb channel socket: ") + std::strerror(errno));
+  const int one = 1;
+  setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  setsockopt(fd_, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_ANY);
+  addr.sin_port = htons(port);
+  if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    throw ClientError(std::nullopt, "crumb channel: cannot bind UDP port " + std::to_string(port) + ": " + why);
+  }
+}
+
+CrumbChannel::~CrumbChannel() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::vector<protocol::CrumbDatagram> CrumbChannel::Broadcast(int sender, const std::vector<protocol::Crumb>& crumbs) {
+  auto datagrams = protocol::ChunkCrumbs(run_, sender, next_seq_, crumbs);
+  next_seq_ += uint32_t(datagrams.size());
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(port_);
+  inet_pton(AF_INET, address_.c_str(), &to.sin_addr);
+  for (const auto& d : datagrams) {
+    const std::string text = protocol::EncodeDatagram(d);
+    // a lost datagram is no error: lockstep runs fetch it, realtime runs live with it
+    ::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+    ++stats_.datagrams_sent;
+    stats_.crumbs_sent += d.crumbs.size();
+  }
+  return datagrams;
+}
+
+std::vector<protocol::CrumbDatagram> CrumbChannel::Drain() {
+  std::vector<protocol::CrumbDatagram> out;
+  char buffer[65536];
+  while (true) {
+    const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+    if (n < 0) break;  // EAGAIN: nothing more for now
+    auto decoded = protocol::DecodeDatagram(std::string_view(buffer, size_t(n)));
+    if (!decoded) {
+      ++stats_.malformed;
+    } else if (decoded.value().run != run_) {
+      ++stats_.foreign;
+    } else {
+      ++stats_.datagrams_received;
+      stats_.crumbs_received += decoded.value().crumbs.size();
+      out.push_back(std::move(decoded).value());
+    }
+  }
+  return out;
+}
+
+bool CrumbChannel::Wait(double timeout_s) {
+  pollfd p{fd_, POLLIN, 0};
+  return ::poll(&p, 1, int(timeout_s * 1000)) > 0;
+}
+
+void CrumbInbox::Absorb() {
+  for (auto& d : channel_.Drain()) held_.emplace(protocol::IdOf(d), std::move(d));
+}
+
+std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor& sensor) {
+  if (sensor.tick == last_tick_) return last_;
+  last_tick_ = sensor.tick;
+  last_.clear();
+  Absorb();
+  if (!client_.lockstep()) {
+    // realtime: apply on arrival
+    for (auto& [id, d] : held_) last_.push_back(std::move(d));
+    held_.clear();
+    return last_;
+  }
+  // lockstep: exactly the announced datagrams, in the announced order
+  const auto& due = sensor.crumbs_due ? *sensor.crumbs_due : std::vector<protocol::DatagramId>{};
+  auto missing = [&] {
+    std::vector<protocol::DatagramId> ids;
+    for (const auto& id : due)
+      if (!held_.count(id)) ids.push_back(id);
+    return ids;
+  };
+  // loopback UDP is fast: wait a little for stragglers before asking the server
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+  while (!missing().empty() && std::chrono::steady_clock::now() < give_up) {
+    channel_.Wait(0.005);
+    Absorb();
+  }
+  if (auto lost = missing(); !lost.empty()) {
+    for (auto& d : client_.Fetch(lost)) {
+      ++channel_.stats().fetched;
+      ++channel_.stats().datagrams_received;
+      channel_.stats().crumbs_received += d.crumbs.size();
+      held_.emplace(protocol::IdOf(d), std::move(d));
+    }
+    if (auto still = missing(); !still.empty())
+      throw ClientError(std::nullopt, "crumb datagrams announced but neither received nor fetchable");
+  }
+  for (const auto& id : due) {
+    auto it = held_.find(id);
+    last_.push_back(std::move(it->second));
+    held_.erase(it);
+  }
+  return last_;
+}
+
+}  // namespace arena::client

@@ -1,0 +1,705 @@
+#include "json.h"
+
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace arena::protocol::detail {
+
+namespace {
+
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
+int HexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+void AppendUtf8(std::string& out, std::uint32_t cp) {
+  if (cp < 0x80) {
+    out += static_cast<char>(cp);
+  } else if (cp < 0x800) {
+    out += static_cast<char>(0xC0 | (cp >> 6));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else if (cp < 0x10000) {
+    out += static_cast<char>(0xE0 | (cp >> 12));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (cp >> 18));
+    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  }
+}
+
+// recursive-descent parser over one text; depth is bounded by kMaxDepth
+class Parser {
+ public:
+  explicit Parser(std::string_view text) : text_(text) {}
+
+  std::optional<ParseError> Run(Json& out) {
+    pos_ = SkipWhitespace(text_, 0);
+    if (pos_ >= text_.size()) return Error(text_.empty() ? "empty line" : "no JSON value");
+    if (!Value(out, 1)) return std::move(error_);
+    pos_ = SkipWhitespace(text_, pos_);
+    if (pos_ != text_.size()) return Error("unexpected bytes after the JSON value");
+    return std::nullopt;
+  }
+
+ private:
+  ParseError Error(std::string what) const { return ParseError{pos_, std::move(what)}; }
+
+  bool Fail(std::string what) {
+    error_ = Error(std::move(what));
+    return false;
+  }
+
+  bool Value(Json& out, int depth) {
+    if (pos_ >= text_.size()) return Fail("unexpected end of line");
+    const char c = text_[pos_];
+    switch (c) {
+      case '{':
+        return Object(out, depth);
+      case '[':
+        return Array(out, depth);
+      case '"': {
+        std::string s;
+        if (!String(s)) return false;
+        out = std::move(s);
+        return true;
+      }
+      case 't':
+        return Literal("true", out, Json(true));
+      case 'f':
+        return Literal("false", out, Json(false));
+      case 'n':
+        return Literal("null", out, Json(nullptr));
+      default:
+        if (c == '-' || IsDigit(c)) return Number(out);
+        return Fail(std::string("unexpected character '") + Printable(c) + "'");
+    }
+  }
+
+  static std::string Printable(char c) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7F) return std::string(1, c);
+    static constexpr char kHex[] = "0123456789abcdef";
+    return std::string("\\x") + kHex[u >> 4] + kHex[u & 0xF];
+  }
+
+  bool Literal(std::string_view word, Json& out, Json value) {
+    if (text_.substr(pos_, word.size()) != word) return Fail("invalid literal");
+    pos_ += word.size();
+    out = std::move(value);
+    return true;
+  }
+
+  bool Number(Json& out) {
+    bool integral = false;
+    const std::size_t end = ScanNumber(text_, pos_, integral);
+    if (end == std::string_view::npos) return Fail("invalid number");
+    const std::string_view token = text_.substr(pos_, end - pos_);
+    pos_ = end;
+    // integers keep their exact value; "-0" stays a negative zero double
+    if (integral && token != "-0") {
+      if (token[0] == '-') {
+        std::int64_t v = 0;
+        if (TokenToInt64(token, v)) {
+          out = v;
+          return true;
+        }
+      } else {
+        std::uint64_t v = 0;
+        const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+        if (ec == std::errc() && ptr == token.data() + token.size()) {
+          out = v;
+          return true;
+        }
+      }
+    }
+    out = TokenToDouble(token);
+    return true;
+  }
+
+  bool String(std::string& out) {
+    // text_[pos_] is the opening quote
+    ++pos_;
+    while (true) {
+      // copy a run of plain bytes at once
+      std::size_t run = pos_;
+      while (run < text_.size()) {
+        const auto u = static_cast<unsigned char>(text_[run]);
+        if (u == '"' || u == '\\' || u < 0x20 || u >= 0x80) break;
+        ++run;
+      }
+      out.append(text_.data() + pos_, run - pos_);
+      pos_ = run;
+      if (pos_ >= text_.size()) return Fail("unterminated string");
+      const auto u = static_cast<unsigned char>(text_[pos_]);
+      if (u == '"') {
+        ++pos_;
+        return true;
+      }
+      if (u < 0x20) return Fail("control character in string");
+      if (u >= 0x80) {
+        const std::size_t len = Utf8SequenceLength(text_, pos_);
+        if (len == 0) return Fail("invalid UTF-8 in string");
+        out.append(text_.data() + pos_, len);
+        pos_ += len;
+        continue;
+      }
+      if (!Escape(out)) return false;
+    }
+  }
+
+  bool Hex4(std::uint32_t& out) {
+    if (pos_ + 4 > text_.size()) return Fail("truncated \\u escape");
+    out = 0;
+    for (int i = 0; i < 4; ++i) {
+      const int h = HexValue(text_[pos_ + static_cast<std::size_t>(i)]);
+      if (h < 0) return Fail("invalid \\u escape");
+      out = (out << 4) | static_cast<std::uint32_t>(h);
+    }
+    pos_ += 4;
+    return true;
+  }
+
+  bool Escape(std::string& out) {
+    // text_[pos_] is the backslash
+    ++pos_;
+    if (pos_ >= text_.size()) return Fail("unterminated string");
+    const char e = text_[pos_++];
+    switch (e) {
+      case '"': out += '"'; return true;
+      case '\\': out += '\\'; return true;
+      case '/': out += '/'; return true;
+      case 'b': out += '\b'; return true;
+      case 'f': out += '\f'; return true;
+      case 'n': out += '\n'; return true;
+      case 'r': out += '\r'; return true;
+      case 't': out += '\t'; return true;
+      case 'u': break;
+      default: --pos_; return Fail("invalid escape");
+    }
+    std::uint32_t cp = 0;
+    if (!Hex4(cp)) return false;
+    // surrogate pairs must come whole
+    if (cp >= 0xDC00 && cp <= 0xDFFF) return Fail("lone low surrogate in \\u escape");
+    if (cp >= 0xD800 && cp <= 0xDBFF) {
+      if (text_.substr(pos_, 2) != "\\u") return Fail("high surrogate without low surrogate");
+      pos_ += 2;
+      std::uint32_t low = 0;
+      if (!Hex4(low)) return false;
+      if (low < 0xDC00 || low > 0xDFFF) return Fail("high surrogate without low surrogate");
+      cp = 0x10000 + ((cp - 0xD800) << 10) + (low - 0xDC00);
+    }
+    AppendUtf8(out, cp);
+    return true;
+  }
+
+  bool Array(Json& out, int depth) {
+    if (depth > kMaxDepth) return Fail("nesting deeper than " + std::to_string(kMaxDepth));
+    ++pos_;
+    out = Json::array();
+    pos_ = SkipWhitespace(text_, pos_);
+    if (pos_ < text_.size() && text_[pos_] == ']') {
+      ++pos_;
+      return true;
+    }
+    while (true) {
+      Json element;
+      pos_ = SkipWhitespace(text_, pos_);
+      if (!Value(element, depth + 1)) return false;
+      out.push_back(std::move(element));
+      pos_ = SkipWhitespace(text_, pos_);
+      if (pos_ >= text_.size()) return Fail("unterminated array");
+      if (text_[pos_] == ',') {
+        ++pos_;
+        continue;
+      }
+      if (text_[pos_] == ']') {
+        ++pos_;
+        return true;
+      }
+      return Fail("expected ',' or ']'");
+    }
+  }
+
+  bool Object(Json& out, int depth) {
+    if (depth > kMaxDepth) return Fail("nesting deeper than " + std::to_string(kMaxDepth));
+    ++pos_;
+    out = Json::object();
+    pos_ = SkipWhitespace(text_, pos_);
+    if (pos_ < text_.size() && text_[pos_] == '}') {
+      ++pos_;
+      return true;
+    }
+    while (true) {
+      pos_ = SkipWhitespace(text_, pos_);
+      if (pos_ >= text_.size() || text_[pos_] != '"') return Fail("expected a string key");
+      std::string key;
+      if (!String(key)) return false;
+      pos_ = SkipWhitespace(text_, pos_);
+      if (pos_ >= text_.size() || text_[pos_] != ':') return Fail("expected ':'");
+      ++pos_;
+      pos_ = SkipWhitespace(text_, pos_);
+      Json value;
+      if (!Value(value, depth + 1)) return false;
+      // a repeated key: the last one wins, as in most JSON libraries
+      out[std::move(key)] = std::move(value);
+      pos_ = SkipWhitespace(text_, pos_);
+      if (pos_ >= text_.size()) return Fail("unterminated object");
+      if (text_[pos_] == ',') {
+        ++pos_;
+        continue;
+      }
+      if (text_[pos_] == '}') {
+        ++pos_;
+        return true;
+      }
+      return Fail("expected ',' or '}'");
+    }
+  }
+
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  ParseError error_;
+};
+
+std::string_view TypeName(const Json& value) {
+  switch (value.type()) {
+    case Json::value_t::null: return "null";
+    case Json::value_t::boolean: return "boolean";
+    case Json::value_t::string: return "string";
+    case Json::value_t::array: return "array";
+    case Json::value_t::object: return "object";
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned:
+    case Json::value_t::number_float: return "number";
+    default: return "something else";
+  }
+}
+
+std::string NumberText(const Json& value) {
+  std::string s;
+  if (value.is_number_unsigned()) {
+    AppendUint(s, value.get<std::uint64_t>());
+  } else if (value.is_number_integer()) {
+    AppendInt(s, value.get<std::int64_t>());
+  } else {
+    const double d = value.get<double>();
+    if (std::isnan(d)) return "nan";
+    if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
+    AppendDouble(s, d);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::size_t SkipWhitespace(std::string_view text, std::size_t pos) {
+  while (pos < text.size()) {
+    const char c = text[pos];
+    if (c != ' ' && c != '\t' && c != '\n' && c != '\r') break;
+    ++pos;
+  }
+  return pos;
+}
+
+std::size_t ScanNumber(std::string_view text, std::size_t pos, bool& integral) {
+  constexpr auto kBad = std::string_view::npos;
+  const std::size_t n = text.size();
+  integral = true;
+  if (pos < n && text[pos] == '-') ++pos;
+  // int part: 0 or [1-9][0-9]*
+  if (pos >= n || !IsDigit(text[pos])) return kBad;
+  if (text[pos] == '0') {
+    ++pos;
+  } else {
+    while (pos < n && IsDigit(text[pos])) ++pos;
+  }
+  // fraction
+  if (pos < n && text[pos] == '.') {
+    integral = false;
+    ++pos;
+    if (pos >= n || !IsDigit(text[pos])) return kBad;
+    while (pos < n && IsDigit(text[pos])) ++pos;
+  }
+  // exponent
+  if (pos < n && (text[pos] == 'e' || text[pos] == 'E')) {
+    integral = false;
+    ++pos;
+    if (pos < n && (text[pos] == '+' || text[pos] == '-')) ++pos;
+    if (pos >= n || !IsDigit(text[pos])) return kBad;
+    while (pos < n && IsDigit(text[pos])) ++pos;
+  }
+  // a number must not run straight into another digit-like byte (e.g. "01")
+  if (pos < n && (IsDigit(text[pos]) || text[pos] == '.' || text[pos] == 'e' || text[pos] == 'E' ||
+                  text[pos] == '+' || text[pos] == '-')) {
+    return kBad;
+  }
+  return pos;
+}
+
+double TokenToDouble(std::string_view token) {
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (ec == std::errc() && ptr == token.data() + token.size()) return value;
+
+  // out of range: decide overflow or underflow from the decimal order of magnitude
+  const bool negative = !token.empty() && token[0] == '-';
+  std::size_t i = negative ? 1 : 0;
+  long long order = 0;  // position of the first significant digit relative to the point
+  bool seen_digit = false;
+  bool before_point = true;
+  for (; i < token.size() && token[i] != 'e' && token[i] != 'E'; ++i) {
+    const char c = token[i];
+    if (c == '.') {
+      before_point = false;
+      continue;
+    }
+    if (!seen_digit && c == '0') {
+      if (!before_point) --order;
+      continue;
+    }
+    if (!seen_digit) seen_digit = true;
+    if (before_point) ++order;
+  }
+  long long exponent = 0;
+  if (i < token.size()) {
+    ++i;
+    bool exp_negative = false;
+    if (i < token.size() && (token[i] == '+' || token[i] == '-')) exp_negative = token[i++] == '-';
+    for (; i < token.size(); ++i) {
+      if (exponent < 1'000'000'000LL) exponent = exponent * 10 + (token[i] - '0');
+    }
+    if (exp_negative) exponent = -exponent;
+  }
+  const double magnitude = (seen_digit && order + exponent > 0)
+                               ? std::numeric_limits<double>::infinity()
+                               : 0.0;
+  return negative ? -magnitude : magnitude;
+}
+
+bool TokenToInt64(std::string_view token, std::int64_t& out) {
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
+  return ec == std::errc() && ptr == token.data() + token.size();
+}
+
+std::size_t Utf8SequenceLength(std::string_view text, std::size_t pos) {
+  const std::size_t n = text.size();
+  auto at = [&](std::size_t k) { return static_cast<unsigned char>(text[pos + k]); };
+  auto cont = [&](std::size_t k) { return pos + k < n && (at(k) & 0xC0) == 0x80; };
+  if (pos >= n) return 0;
+  const unsigned char b = at(0);
+  if (b < 0x80) return 1;
+  if (b >= 0xC2 && b <= 0xDF) return cont(1) ? 2 : 0;
+  if (b >= 0xE0 && b <= 0xEF) {
+    if (!cont(1) || !cont(2)) return 0;
+    const unsigned char b1 = at(1);
+    if (b == 0xE0 && b1 < 0xA0) return 0;  // overlong
+    if (b == 0xED && b1 > 0x9F) return 0;  // utf-16 surrogate
+    return 3;
+  }
+  if (b >= 0xF0 && b <= 0xF4) {
+    if (!cont(1) || !cont(2) || !cont(3)) return 0;
+    const unsigned char b1 = at(1);
+    if (b == 0xF0 && b1 < 0x90) return 0;  // overlong
+    if (b == 0xF4 && b1 > 0x8F) return 0;  // beyond U+10FFFF
+    return 4;
+  }
+  return 0;
+}
+
+std::optional<ParseError> ParseJson(std::string_view text, Json& out) {
+  Parser parser(text);
+  return parser.Run(out);
+}
+
+void AppendString(std::string& out, std::string_view s) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  out += '"';
+  std::size_t i = 0;
+  while (i < s.size()) {
+    // copy a run of bytes that need no care
+    std::size_t run = i;
+    while (run < s.size()) {
+      const auto u = static_cast<unsigned char>(s[run]);
+      if (u == '"' || u == '\\' || u < 0x20 || u >= 0x80) break;
+      ++run;
+    }
+    out.append(s.data() + i, run - i);
+    i = run;
+    if (i >= s.size()) break;
+    const auto u = static_cast<unsigned char>(s[i]);
+    if (u >= 0x80) {
+      const std::size_t len = Utf8SequenceLength(s, i);
+      if (len == 0) {
+        out += "\xEF\xBF\xBD";
+        ++i;
+      } else {
+        out.append(s.data() + i, len);
+        i += len;
+      }
+      continue;
+    }
+    switch (u) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        out += "\\u00";
+        out += kHex[u >> 4];
+        out += kHex[u & 0xF];
+    }
+    ++i;
+  }
+  out += '"';
+}
+
+void AppendDouble(std::string& out, double value) {
+  if (!std::isfinite(value)) {
+    out += "null";
+    return;
+  }
+  if (value == 0.0 && std::signbit(value)) {
+    out += "-0.0";
+    return;
+  }
+  char buf[32];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, ec == std::errc() ? static_cast<std::size_t>(ptr - buf) : 0);
+}
+
+void AppendInt(std::string& out, std::int64_t value) {
+  char buf[24];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, ec == std::errc() ? static_cast<std::size_t>(ptr - buf) : 0);
+}
+
+void AppendUint(std::string& out, std::uint64_t value) {
+  char buf[24];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, ec == std::errc() ? static_cast<std::size_t>(ptr - buf) : 0);
+}
+
+std::string Path::Render() const {
+  // collect the chain root first
+  std::vector<const Path*> chain;
+  for (const Path* p = this; p != nullptr; p = p->parent) chain.push_back(p);
+  std::string s;
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const Path& p = **it;
+    if (p.is_index) {
+      s += '[';
+      AppendUint(s, p.index);
+      s += ']';
+    } else {
+      if (!s.empty()) s += '.';
+      s += p.key;
+    }
+  }
+  return s;
+}
+
+void Fail(ErrorCode code, const Path& path, std::string_view what) {
+  std::string message = path.Render();
+  message += ": ";
+  message += what;
+  throw Failure{code, std::move(message)};
+}
+
+void FailType(const Path& path, std::string_view expected, const Json& value) {
+  std::string what = "expected ";
+  what += expected;
+  what += ", got ";
+  what += TypeName(value);
+  Fail(ErrorCode::kBadField, path, what);
+}
+
+const Json* Find(const Json& object, std::string_view key) {
+  const auto it = object.find(key);
+  if (it == object.end() || it->is_null()) return nullptr;
+  return &*it;
+}
+
+const Json& Need(const Json& object, std::string_view key, const Path& path) {
+  const auto it = object.find(key);
+  if (it == object.end()) Fail(ErrorCode::kMissingField, path.Field(key), "missing field");
+  return *it;
+}
+
+std::int64_t ReadInt(const Json& value, const Path& path, std::int64_t min, std::int64_t max) {
+  std::int64_t v = 0;
+  if (value.is_number_unsigned()) {
+    const auto u = value.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(max)) {
+      Fail(ErrorCode::kBadField, path, "must be <= " + std::to_string(max) + ", got " + NumberText(value));
+    }
+    v = static_cast<std::int64_t>(u);
+  } else if (value.is_number_integer()) {
+    v = value.get<std::int64_t>();
+  } else if (value.is_number_float()) {
+    const double d = value.get<double>();
+    if (!std::isfinite(d)) Fail(ErrorCode::kBadField, path, "number is not finite");
+    if (d != std::trunc(d)) Fail(ErrorCode::kBadField, path, "expected an integer, got " + NumberText(value));
+    // 2^63 bounds the int64 range exactly
+    if (!(d >= -9223372036854775808.0 && d < 9223372036854775808.0)) {
+      Fail(ErrorCode::kBadField, path, "integer out of range, got " + NumberText(value));
+    }
+    v = static_cast<std::int64_t>(d);
+  } else {
+    FailType(path, "an integer", value);
+  }
+  if (v < min) Fail(ErrorCode::kBadField, path, "must be >= " + std::to_string(min) + ", got " + std::to_string(v));
+  if (v > max) Fail(ErrorCode::kBadField, path, "must be <= " + std::to_string(max) + ", got " + std::to_string(v));
+  return v;
+}
+
+double ReadDouble(const Json& value, const Path& path) {
+  if (!value.is_number()) FailType(path, "a number", value);
+  const double d = value.get<double>();
+  if (!std::isfinite(d)) Fail(ErrorCode::kBadField, path, "number is not finite");
+  return d;
+}
+
+bool ReadBool(const Json& value, const Path& path) {
+  if (!value.is_boolean()) FailType(path, "a boolean", value);
+  return value.get<bool>();
+}
+
+const std::string& ReadString(const Json& value, const Path& path) {
+  if (!value.is_string()) FailType(path, "a string", value);
+  return value.get_ref<const std::string&>();
+}
+
+const Json& ReadArray(const Json& value, const Path& path, std::optional<std::size_t> size) {
+  if (!value.is_array()) FailType(path, "an array", value);
+  if (size && value.size() != *size) {
+    Fail(ErrorCode::kBadField, path,
+         "expected " + std::to_string(*size) + " elements, got " + std::to_string(value.size()));
+  }
+  return value;
+}
+
+const Json& ReadObject(const Json& value, const Path& path) {
+  if (!value.is_object()) FailType(path, "an object", value);
+  return value;
+}
+
+void ReadDoubles(const Json& value, const Path& path, double* out, std::size_t n, std::string_view what) {
+  if (!value.is_array()) FailType(path, "an array of " + std::to_string(n) + " " + std::string(what), value);
+  if (value.size() != n) {
+    Fail(ErrorCode::kBadField, path,
+         "expected " + std::to_string(n) + " " + std::string(what) + ", got " + std::to_string(value.size()));
+  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = ReadDouble(value[i], path.Index(i));
+}
+
+int ReadRobotId(const Json& value, const Path& path) {
+  return static_cast<int>(ReadInt(value, path, 0, INT_MAX));
+}
+
+DatagramId ReadDatagramId(const Json& value, const Path& path) {
+  const Json& pair = ReadArray(value, path);
+  if (pair.size() != 2) {
+    Fail(ErrorCode::kBadField, path, "expected [sender, seq], got " + std::to_string(pair.size()) + " elements");
+  }
+  DatagramId id;
+  id.sender = ReadRobotId(pair[0], path.Index(0));
+  id.seq = static_cast<std::uint32_t>(ReadInt(pair[1], path.Index(1), 0, UINT32_MAX));
+  return id;
+}
+
+void WriteDatagram(const CrumbDatagram& datagram, std::string& out) {
+  ObjectWriter w(out);
+  w.Key("type") += "\"crumbs\"";
+  AppendInt(w.Key("v"), kDatagramVersion);
+  AppendString(w.Key("run"), datagram.run);
+  AppendInt(w.Key("sender"), datagram.sender);
+  AppendUint(w.Key("seq"), datagram.seq);
+  AppendInt(w.Key("part"), datagram.part);
+  AppendInt(w.Key("parts"), datagram.parts);
+  std::string& s = w.Key("crumbs");
+  s += '[';
+  bool first = true;
+  for (const Crumb& c : datagram.crumbs) {
+    if (!first) s += ',';
+    first = false;
+    s += '[';
+    AppendDouble(s, c.x_m);
+    s += ',';
+    AppendDouble(s, c.y_m);
+    s += ',';
+    AppendDouble(s, c.heading_rad);
+    s += ',';
+    AppendDouble(s, c.time_s);
+    s += ']';
+  }
+  s += ']';
+  w.Close();
+}
+
+CrumbDatagram ReadDatagram(const Json& value, const Path& path) {
+  const Json& o = ReadObject(value, path);
+
+  // type and version first: a datagram of another kind or version is not read further
+  const std::string& type = ReadString(Need(o, "type", path), path.Field("type"));
+  if (type != "crumbs") Fail(ErrorCode::kUnknownType, path.Field("type"), "expected \"crumbs\", got \"" + type + "\"");
+  const std::int64_t version = ReadInt(Need(o, "v", path), path.Field("v"), INT64_MIN, INT64_MAX);
+  if (version != kDatagramVersion) {
+    Fail(ErrorCode::kVersionMismatch, path.Field("v"),
+         "datagram version " + std::to_string(version) + ", expected " + std::to_string(kDatagramVersion));
+  }
+
+  // header
+  CrumbDatagram d;
+  d.run = ReadString(Need(o, "run", path), path.Field("run"));
+  d.sender = ReadRobotId(Need(o, "sender", path), path.Field("sender"));
+  d.seq = static_cast<std::uint32_t>(ReadInt(Need(o, "seq", path), path.Field("seq"), 0, UINT32_MAX));
+  d.parts = static_cast<int>(ReadInt(Need(o, "parts", path), path.Field("parts"), 1, INT_MAX));
+  d.part = static_cast<int>(ReadInt(Need(o, "part", path), path.Field("part"), 0, INT_MAX));
+  if (d.part >= d.parts) {
+    Fail(ErrorCode::kBadField, path.Field("part"),
+         "must be < parts (" + std::to_string(d.parts) + "), got " + std::to_string(d.part));
+  }
+
+  // crumbs: [[x_m, y_m, heading_rad, time_s], ...]
+  const Path crumbs_path = path.Field("crumbs");
+  const Json& list = ReadArray(Need(o, "crumbs", path), crumbs_path);
+  d.crumbs.reserve(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    double q[4];
+    ReadDoubles(list[i], crumbs_path.Index(i), q, 4, "numbers [x_m, y_m, heading_rad, time_s]");
+    d.crumbs.push_back(Crumb{q[0], q[1], q[2], q[3]});
+  }
+  return d;
+}
+
+void WriteDatagramIds(const std::vector<DatagramId>& ids, std::string& out) {
+  out += '[';
+  bool first = true;
+  for (const DatagramId& id : ids) {
+    if (!first) out += ',';
+    first = false;
+    out += '[';
+    AppendInt(out, id.sender);
+    out += ',';
+    AppendUint(out, id.seq);
+    out += ']';
+  }
+  out += ']';
+}
+
+}  // namespace arena::protocol::detail
