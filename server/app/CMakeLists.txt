@@ -14,3 +14,11 @@ if(ARENA_BUILD_BENCH)
   add_executable(arena-bench arena_bench.cpp)
   target_link_libraries(arena-bench PRIVATE arena::core CLI11::CLI11)
 endif()
+
+# child processes that die with their parent: arena-trial's and the integration tests'
+add_library(arena_launch child_process.cpp)
+add_library(arena::launch ALIAS arena_launch)
+target_include_directories(arena_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(arena-trial arena_trial.cpp)
+target_link_libraries(arena-trial PRIVATE arena::launch CLI11::CLI11 nlohmann_json::nlohmann_json)

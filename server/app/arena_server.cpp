@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot", screenshot, "write a PNG of the final state");
   app.add_option("--video", video, "write an MJPG video (AVI), one frame per tick");
   app.add_option("--metrics", opt.metrics_path, "write metrics (JSON) at the end");
+  app.add_option("--crumbs", opt.crumbs_path, "write the crumbs alive at the end (JSON [[x, y, heading], ...])");
+  app.add_option("--progress-every", opt.progress_every_s, "print a progress line on stdout every this many simulated s");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   CLI11_PARSE(app, argc, argv);
 

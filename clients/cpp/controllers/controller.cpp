@@ -39,10 +39,12 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
     }
     global_.Expire(s.time_s);
     const double x = s.position_m ? (*s.position_m)[0] : 0.0, y = s.position_m ? (*s.position_m)[1] : 0.0;
-    // crumb dropping at regular intervals; crumbs always point goal-ward, so those dropped
-    // while carrying a unit home are stored reversed (followers reverse them again when loaded)
+    // crumb dropping at regular intervals; crumbs always point goal-ward, so those dropped on
+    // the way home are stored reversed (followers reverse them again when loaded). The trip a
+    // crumb belongs to is the one that ends on this tick when the loaded flag flips.
+    const bool homeward = was_loaded_.value_or(s.loaded);
     if (!last_drop_s_ || s.time_s - *last_drop_s_ >= p_.ant.crumb_interval_s - 1e-9) {
-      const double heading = s.loaded ? Wrap(percept.heading_rad + std::numbers::pi) : percept.heading_rad;
+      const double heading = homeward ? Wrap(percept.heading_rad + std::numbers::pi) : percept.heading_rad;
       private_.push_back({x, y, heading, s.time_s});
       last_drop_s_ = s.time_s;
       ++stats_.crumbs_dropped;
@@ -52,6 +54,7 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
       out.announce = std::move(private_);
       private_.clear();
       ++stats_.announcements;
+      stats_.crumbs_announced += int64_t(out.announce.size());
     }
   }
   was_loaded_ = s.loaded;
@@ -92,6 +95,7 @@ std::map<std::string, double> Controller::Report() const {
           {"random_walk_no_crumbs_fraction", stats_.no_crumb_ticks / ticks},
           {"crumbs_dropped", double(stats_.crumbs_dropped)},
           {"announcements", double(stats_.announcements)},
+          {"crumbs_announced", double(stats_.crumbs_announced)},
           {"crumbs_received", double(stats_.crumbs_received)},
           {"global_crumbs", double(global_.size())}};
 }

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -172,7 +173,9 @@ struct Server::Impl : SessionHost {
         world.SetDemand(i, pending[i].speed, pending[i].turn);
         pending[i].has = false;
       }
+    // every controller applies the announced datagrams in one canonical order
     due_now.assign(due_next.begin(), due_next.end());
+    std::sort(due_now.begin(), due_now.end());
     due_next.clear();
     StepAndPublish();
     if (!ended) AwaitDemands();
@@ -184,10 +187,29 @@ struct Server::Impl : SessionHost {
     // end conditions
     const auto& task = world.task();
     if (task.first_goal_s && !deliveries_at_first_goal) deliveries_at_first_goal = task.deliveries;
+    if (opt.progress_every_s > 0 && world.tick() % std::max<int64_t>(1, std::llround(opt.progress_every_s / world.def().physics.tick_s)) == 0)
+      PrintProgress();
     if (opt.time_limit_s > 0 && world.time_s() >= opt.time_limit_s - 1e-9) return End("time_limit");
     if (opt.goal_window_s >= 0 && task.first_goal_s && world.time_s() >= *task.first_goal_s + opt.goal_window_s - 1e-9)
       return End("goal_window");
     Publish();
+  }
+
+  void PrintProgress() {
+    const auto& task = world.task();
+    std::printf("progress t=%.1f deliveries=%d first_goal=%s broken=%d\n", world.time_s(), task.deliveries,
+                task.first_goal_s ? fmt::format("{:.1f}", *task.first_goal_s).c_str() : "none",
+                int(std::count_if(records.begin(), records.end(), [](const RobotRecord& r) { return r.broken_tick.has_value(); })));
+    std::fflush(stdout);
+  }
+
+  void WriteCrumbs() {
+    if (opt.crumbs_path.empty()) return;
+    nlohmann::json crumbs = nlohmann::json::array();
+    for (const CrumbMark& c : LiveCrumbs()) crumbs.push_back({c.position_m.x(), c.position_m.y(), c.heading_rad});
+    std::ofstream out(opt.crumbs_path);
+    out << crumbs.dump() << "\n";
+    if (!out) spdlog::error("cannot write crumbs to {}", opt.crumbs_path);
   }
 
   void Publish() {
@@ -274,6 +296,7 @@ struct Server::Impl : SessionHost {
       spdlog::error("final picture: {}", e.what());
     }
     WriteMetrics();
+    WriteCrumbs();
     // give the sessions a moment to flush their last lines, then stop
     linger_timer.expires_after(std::chrono::seconds(1));
     linger_timer.async_wait([this](boost::system::error_code) { io.stop(); });

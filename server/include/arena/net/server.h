@@ -31,6 +31,8 @@ struct ServerOptions {
   int max_connections = 64;
   double crumb_lifetime_s = 20.0;    ///< how long received crumbs are drawn (paper, section 4)
   std::string metrics_path;          ///< JSON metrics, written at the end whatever the reason
+  std::string crumbs_path;           ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
+  double progress_every_s = 0.0;     ///< print "progress t=... deliveries=..." on stdout this often (simulated s)
   std::string run_id;                ///< run id carried by crumb datagrams; empty = random
   size_t max_queued_messages = 64;
   size_t max_unsent_bytes = size_t(4) << 20;

@@ -1,0 +1,161 @@
+"""Where the trials run: a local process pool (default), Ray, or Dask distributed.
+
+Every backend is a generator of results rows in completion order; the sweep (sweep.py) appends
+each row to the results file as it arrives, so only the driver writes the file. Ray and Dask
+are imported only when chosen.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import tempfile
+import time
+import traceback
+import zipfile
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict
+from typing import Iterator
+
+from .plan import Task
+from .trial import run_trial
+
+PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+SCRIPTS_DIR = os.path.dirname(PACKAGE_DIR)
+
+
+class BackendUnavailable(RuntimeError):
+    pass
+
+
+def failed_row(task: Task, error: str) -> dict:
+    row = asdict(task)
+    row["experiments"] = list(task.experiments)
+    row.update({"status": "failed", "error": error[-4000:], "finished_at": time.time()})
+    return row
+
+
+def _worker_init():
+    """Pool workers die with the driver (also on SIGKILL), and their trials die with them."""
+    from .trial import _set_pdeathsig
+
+    _set_pdeathsig()
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def local_backend(tasks: list[Task], jobs: int, run_kwargs: dict) -> Iterator[dict]:
+    ctx = mp.get_context("spawn")
+    kwargs = dict(run_kwargs, pdeathsig=True)
+    ex = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=ctx, initializer=_worker_init)
+    finished = False
+    try:
+        futures = {ex.submit(run_trial, t, **kwargs): t for t in tasks}
+        for fut in as_completed(futures):
+            try:
+                row = fut.result()
+            except Exception as e:  # a worker died (BrokenProcessPool) or the runner raised
+                row = failed_row(futures[fut], f"local backend: {type(e).__name__}: {e}")
+            yield row
+        finished = True
+    finally:
+        if finished:
+            ex.shutdown(wait=True)
+        else:  # interrupted (Ctrl-C, an error in the driver, the generator closed)
+            procs = list((getattr(ex, "_processes", None) or {}).values())
+            ex.shutdown(wait=False, cancel_futures=True)
+            # workers still running a trial get SIGTERM; their trials die with them (pdeathsig)
+            for p in procs:
+                if p.is_alive():
+                    p.terminate()
+
+
+def ray_backend(tasks: list[Task], address: str | None, run_kwargs: dict,
+                cpus_per_trial: float = 1.0) -> Iterator[dict]:
+    try:
+        import ray  # noqa: PLC0415
+    except ImportError as e:
+        raise BackendUnavailable(
+            "--backend ray needs the 'ray' package, which is not installed in this venv: "
+            "/work/main/.venv/bin/pip install 'ray[default]'") from e
+    env = {"PYTHONPATH": SCRIPTS_DIR + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    ray.init(address=address or None, ignore_reinit_error=True, runtime_env={"env_vars": env},
+             log_to_driver=False)
+    remote = ray.remote(num_cpus=cpus_per_trial, max_retries=0)(run_trial)
+    refs = {remote.remote(t, **run_kwargs): t for t in tasks}
+    pending = list(refs)
+    try:
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            for ref in ready:
+                try:
+                    row = ray.get(ref)
+                except Exception as e:  # noqa: BLE001 (a lost worker, a node failure)
+                    row = failed_row(refs[ref], f"ray backend: {type(e).__name__}: {e}")
+                yield row
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+
+
+def _package_zip() -> str:
+    """The arena_experiments package as a zip, for Client.upload_file on remote workers."""
+    fd, path = tempfile.mkstemp(prefix="arena_experiments_", suffix=".zip")
+    os.close(fd)
+    with zipfile.ZipFile(path, "w") as z:
+        for name in sorted(os.listdir(PACKAGE_DIR)):
+            if name.endswith(".py"):
+                z.write(os.path.join(PACKAGE_DIR, name), f"arena_experiments/{name}")
+    return path
+
+
+def dask_backend(tasks: list[Task], address: str | None, jobs: int,
+                 run_kwargs: dict) -> Iterator[dict]:
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed as dask_completed  # noqa
+    except ImportError as e:
+        raise BackendUnavailable(
+            "--backend dask needs dask.distributed, which is not installed in this venv: "
+            "/work/main/.venv/bin/pip install 'dask[distributed]'") from e
+    cluster = None
+    if address:
+        client = Client(address)
+        zpath = _package_zip()
+        try:
+            client.upload_file(zpath)  # workers without the repo on their path can import us
+        except Exception:  # noqa: BLE001 (workers that already have it are fine)
+            traceback.print_exc()
+        finally:
+            os.remove(zpath)
+    else:
+        cluster = LocalCluster(n_workers=max(1, jobs), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    futures = []
+    try:
+        futures = [client.submit(run_trial, t, pure=False, key=f"trial-{i}-{t.label()}",
+                                 retries=0, **run_kwargs) for i, t in enumerate(tasks)]
+        by_key = {f.key: t for f, t in zip(futures, tasks)}
+        for fut in dask_completed(futures):
+            try:
+                row = fut.result()
+            except Exception as e:  # noqa: BLE001
+                row = failed_row(by_key[fut.key], f"dask backend: {type(e).__name__}: {e}")
+            yield row
+    finally:
+        for f in futures:
+            if not f.done():
+                f.cancel()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def make_backend(name: str, tasks: list[Task], jobs: int, address: str | None,
+                 run_kwargs: dict) -> Iterator[dict]:
+    if name == "local":
+        return local_backend(tasks, jobs, run_kwargs)
+    if name == "ray":
+        return ray_backend(tasks, address, run_kwargs)
+    if name == "dask":
+        return dask_backend(tasks, address, jobs, run_kwargs)
+    raise ValueError(f"unknown backend {name!r}")

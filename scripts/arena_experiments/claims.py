@@ -1,0 +1,544 @@
+"""The paper's claims (sections 5.3, 5.4, 6.2), each checked against our numbers.
+
+Every check has a stated, fixed criterion (in `criterion`), so the verdict is mechanical:
+CONFIRMED, PARTLY, NOT CONFIRMED, or NOT TESTABLE (the sweep lacks the cells the claim needs,
+e.g. diminishing returns with only two group sizes in --quick).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from .analysis import PAIRS, PAPER_TABLES
+
+CONFIRMED, PARTLY, NOT, UNTESTABLE = "CONFIRMED", "PARTLY", "NOT CONFIRMED", "NOT TESTABLE"
+
+
+@dataclass
+class Claim:
+    id: str
+    section: str
+    text: str
+    criterion: str
+    verdict: str = UNTESTABLE
+    numbers: str = ""
+    reason: str = ""
+    details: list = field(default_factory=list)
+
+
+def _fmt(x, nd=1):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "n/a"
+    return f"{x:.{nd}f}"
+
+
+def _pct(x):
+    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.0f}%"
+
+
+def _share_verdict(hold: int, total: int) -> str:
+    if total == 0:
+        return UNTESTABLE
+    if hold == total:
+        return CONFIRMED
+    if hold == 0:
+        return NOT
+    return PARTLY
+
+
+class Data:
+    def __init__(self, s1: pd.DataFrame, s2: pd.DataFrame, tests: dict, worlds, sizes, noises):
+        self.s1, self.s2, self.tests = s1, s2, tests
+        self.worlds, self.sizes, self.noises = list(worlds), sorted(sizes), sorted(noises)
+
+    def m1(self, w, c, n, col="deliveries_mean"):
+        if self.s1.empty:
+            return math.nan
+        r = self.s1[(self.s1["world"] == w) & (self.s1["controller"] == c) & (self.s1["robots"] == n)]
+        return float(r[col].iloc[0]) if len(r) else math.nan
+
+    def m2(self, w, n, v, col="deliveries_mean"):
+        if self.s2.empty:
+            return math.nan
+        r = self.s2[(self.s2["world"] == w) & (self.s2["robots"] == n)
+                    & (np.isclose(self.s2["noise_variance"], v))]
+        return float(r[col].iloc[0]) if len(r) else math.nan
+
+    def sizes_of(self, w, c):
+        return [n for n in self.sizes if not math.isnan(self.m1(w, c, n))]
+
+
+def _sig(data: Data, w, n, pair, sign: int) -> bool:
+    """The t-test rejects equal means at 0.05, in the direction `sign` (mean a - mean b)."""
+    c = data.tests.get((w, n, pair))
+    if c is None or math.isnan(c.ttest.p):
+        return False
+    return c.ttest.p < 0.05 and np.sign(c.mean1 - c.mean2) == sign
+
+
+def claim_random_worst(d: Data) -> Claim:
+    cl = Claim("C1", "5.3.1", "Random performs worst in both environments (every group size).",
+               "Random's mean deliveries below both Directed's and Ant's in every (environment, "
+               "group size) cell: all cells CONFIRMED, some PARTLY, none NOT CONFIRMED.")
+    hold = total = sig = 0
+    parts = []
+    for w in d.worlds:
+        cells = []
+        for n in d.sizes:
+            r, di, a = d.m1(w, "random", n), d.m1(w, "directed", n), d.m1(w, "ant", n)
+            if any(math.isnan(x) for x in (r, di, a)):
+                continue
+            total += 1
+            ok = r < di and r < a
+            hold += ok
+            sig += _sig(d, w, n, ("random", "directed"), -1) and _sig(d, w, n, ("ant", "random"), 1)
+            cells.append(f"{n}: R {_fmt(r)} / D {_fmt(di)} / A {_fmt(a)}")
+        if cells:
+            parts.append(f"{w}: " + "; ".join(cells))
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = (f"{hold}/{total} cells hold ({sig} with both t-tests significant at 0.05). "
+                  "Mean deliveries " + " | ".join(parts))
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("Where Random is not last, all three scores are near zero (a window too short "
+                     "for round trips, e.g. --quick's 30 s), or Directed/Ant jam in the goal and "
+                     "home zones with many robots while Random's spread-out walk keeps moving.")
+    return cl
+
+
+def claim_easy_directed_beats_ant(d: Data) -> Claim:
+    cl = Claim("C2", "5.3.1, 5.4", "In the easy environment Directed performs better than Ant.",
+               "Directed's mean above Ant's at every group size on easy (CONFIRMED), at some "
+               "(PARTLY), at none (NOT CONFIRMED); the t-test significance is reported too.")
+    hold = total = sig = 0
+    cells = []
+    for n in d.sizes:
+        a, di = d.m1("easy", "ant", n), d.m1("easy", "directed", n)
+        if math.isnan(a) or math.isnan(di):
+            continue
+        total += 1
+        hold += di > a
+        sig += _sig(d, "easy", n, ("ant", "directed"), -1)
+        cells.append(f"{n}: D {_fmt(di)} vs A {_fmt(a)}")
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = f"{hold}/{total} group sizes ({sig} significant): " + "; ".join(cells)
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("Directed loses where greedy steering at the goal stalls on our easy map's "
+                     "boulders or where robots queue in the 5 m goal/home zones; Ant's crumb "
+                     "parameters (2 m radius, 0.5 s interval, ours) set how well it follows. "
+                     "With few seeds (--quick) the difference is within noise.")
+    return cl
+
+
+def claim_easy_ratio(d: Data) -> Claim:
+    cl = Claim("C3", "5.3.1", "On easy, Ant achieves approximately 85% of Directed's score.",
+               "Pooled ratio sum(Ant means)/sum(Directed means) over group sizes on easy: within "
+               "0.75-0.95 CONFIRMED; 0.5-0.75 or 0.95-1.0 (Ant still behind) PARTLY; else NOT "
+               "CONFIRMED.")
+    a = [d.m1("easy", "ant", n) for n in d.sizes]
+    di = [d.m1("easy", "directed", n) for n in d.sizes]
+    pairs = [(x, y) for x, y in zip(a, di) if not (math.isnan(x) or math.isnan(y))]
+    if not pairs or sum(y for _, y in pairs) <= 0:
+        cl.numbers = "no Directed deliveries on easy to compare with"
+        return cl
+    ratio = sum(x for x, _ in pairs) / sum(y for _, y in pairs)
+    per = [f"{n}: {_pct(x / y) if y > 0 else 'n/a'}" for n, (x, y) in zip(d.sizes, pairs)]
+    cl.numbers = f"Ant/Directed = {_pct(ratio)} pooled (per group size {', '.join(per)})"
+    if 0.75 <= ratio <= 0.95:
+        cl.verdict = CONFIRMED
+    elif 0.5 <= ratio < 0.75 or 0.95 < ratio <= 1.0:
+        cl.verdict = PARTLY
+    else:
+        cl.verdict = NOT
+    if cl.verdict != CONFIRMED:
+        if ratio < 0.75:
+            cl.reason = ("Ant is further behind than in the paper. Likeliest: Ant starts by random "
+                         "walk and only follows once the first robot has announced a path, so a "
+                         "short window (--quick: 30 s) and our crumb parameters (radius 2 m, "
+                         "0.5 s interval, 20 s lifetime) weigh heavily; robots far from the trail "
+                         "see no crumbs and keep walking at random.")
+        else:
+            cl.reason = ("Ant is closer to (or above) Directed than in the paper. Likeliest: "
+                         "map geometry — on our redrawn easy map greedy steering at the goal "
+                         "meets boulder faces that stall Directed until Frustration frees it, "
+                         "while the trail already routes around them.")
+    return cl
+
+
+def claim_hard_ant_beats_directed(d: Data) -> Claim:
+    cl = Claim("C4", "5.3.1, 5.4", "In the hard environment Ant performs better than Directed.",
+               "Ant's mean above Directed's at every group size on hard (CONFIRMED), at some "
+               "(PARTLY), at none (NOT CONFIRMED).")
+    hold = total = sig = 0
+    cells = []
+    for n in d.sizes:
+        a, di = d.m1("hard", "ant", n), d.m1("hard", "directed", n)
+        if math.isnan(a) or math.isnan(di):
+            continue
+        total += 1
+        hold += a > di
+        sig += _sig(d, "hard", n, ("ant", "directed"), 1)
+        cells.append(f"{n}: A {_fmt(a)} vs D {_fmt(di)}")
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = f"{hold}/{total} group sizes ({sig} significant): " + "; ".join(cells)
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("Directed escapes our hard map's dead end (the closed R1-R2 corner) faster "
+                     "than the paper's did: Frustration's 3 s RandomWalk plus SteerToAvoid slide "
+                     "along the hook, so the local minimum costs less than ~50% of routes; or "
+                     "Ant's trail through the dead-end detour is too sparse to follow.")
+    return cl
+
+
+def claim_hard_reduces(d: Data) -> Claim:
+    cl = Claim("C5", "5.3.1", "In the hard environment the success of all strategies is reduced.",
+               "For each controller, mean deliveries over group sizes lower on hard than on "
+               "easy: all three CONFIRMED, some PARTLY, none NOT CONFIRMED.")
+    if not {"easy", "hard"} <= set(d.worlds):
+        return cl
+    hold = total = 0
+    cells = []
+    for c in ("random", "directed", "ant"):
+        e = [d.m1("easy", c, n) for n in d.sizes]
+        h = [d.m1("hard", c, n) for n in d.sizes]
+        e, h = np.nanmean(e) if not all(map(math.isnan, e)) else math.nan, \
+            np.nanmean(h) if not all(map(math.isnan, h)) else math.nan
+        if math.isnan(e) or math.isnan(h):
+            continue
+        total += 1
+        hold += h < e
+        cells.append(f"{c}: easy {_fmt(e)} → hard {_fmt(h)}")
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = "; ".join(cells)
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("The closed gap changes little for a controller that rarely used it (Random "
+                     "near zero either way), or our hard map's dead end is shallow.")
+    return cl
+
+
+def claim_group_size(d: Data) -> Claim:
+    cl = Claim("C6", "5.3.1", "Success increases with group size, but the increase slows down "
+               "for larger groups (diminishing returns).",
+               "Per (environment, controller) series: mean deliveries rise at every step of group "
+               "size; diminishing returns: the gain per added robot over the last step is below "
+               "that of the first step (needs >= 3 group sizes). CONFIRMED if every series "
+               "rises and most show diminishing returns; PARTLY if at least half rise; else NOT.")
+    rise = total = dim = dim_total = 0
+    cells = []
+    for w in d.worlds:
+        for c in ("random", "directed", "ant"):
+            ns = d.sizes_of(w, c)
+            if len(ns) < 2:
+                continue
+            m = [d.m1(w, c, n) for n in ns]
+            total += 1
+            up = all(b > a for a, b in zip(m, m[1:]))
+            rise += up
+            s = f"{w}/{c}: " + " → ".join(_fmt(x) for x in m)
+            if len(ns) >= 3:
+                g0 = (m[1] - m[0]) / (ns[1] - ns[0])
+                g1 = (m[-1] - m[-2]) / (ns[-1] - ns[-2])
+                dim_total += 1
+                dim += g1 < g0
+                s += f" (gain/robot first {g0:.2f}, last {g1:.2f})"
+            cells.append(s)
+    if total == 0:
+        return cl
+    if rise == total and dim_total and dim * 2 > dim_total:
+        cl.verdict = CONFIRMED
+    elif rise * 2 >= total:
+        cl.verdict = PARTLY
+    else:
+        cl.verdict = NOT
+    cl.numbers = (f"rising in {rise}/{total} series; diminishing returns in "
+                  f"{dim}/{dim_total} series" + ("" if dim_total else " (not testable: fewer "
+                                                  "than 3 group sizes)") + ". " + "; ".join(cells))
+    if cl.verdict != CONFIRMED:
+        cl.reason = ("Interference: with 20 robots the 5 m home and goal zones and the narrow gap "
+                     "congest, so our curves flatten or fall earlier than the paper's; the "
+                     "'critical mass' depends on zone size and robot speed (ours 4 m/s max). "
+                     "Random's near-zero scores rarely rise cleanly.")
+        if not dim_total:
+            cl.reason += " Diminishing returns cannot be judged with two group sizes (--quick)."
+    return cl
+
+
+def claim_directed_startup(d: Data) -> Claim:
+    cl = Claim("C7", "5.3.2", "Directed reaches the goal in around 10 s in each group size "
+               "(easy).",
+               "Directed's mean time to first goal on easy within 7-13 s at every group size "
+               "CONFIRMED; within 5-20 s at every size PARTLY; else NOT CONFIRMED.")
+    ms = [(n, d.m1("easy", "directed", n, "first_goal_mean_s")) for n in d.sizes]
+    ms = [(n, m) for n, m in ms if not math.isnan(m)]
+    if not ms:
+        return cl
+    if all(7 <= m <= 13 for _, m in ms):
+        cl.verdict = CONFIRMED
+    elif all(5 <= m <= 20 for _, m in ms):
+        cl.verdict = PARTLY
+    else:
+        cl.verdict = NOT
+    hard = [(n, d.m1("hard", "directed", n, "first_goal_mean_s")) for n in d.sizes]
+    cl.numbers = ("easy: " + ", ".join(f"{n}: {_fmt(m)} s" for n, m in ms) + "; hard: " +
+                  ", ".join(f"{n}: {_fmt(m)} s" for n, m in hard))
+    if cl.verdict != CONFIRMED:
+        cl.reason = ("The start-up time is set by robot speed and the home-to-goal route length: "
+                     "our worlds cap speed at 4 m/s (maps/*.yaml) and the controller's cruise "
+                     "speed and SteerToAvoid slow-downs around boulders decide the rest.")
+    return cl
+
+
+def claim_ant_startup(d: Data) -> Claim:
+    cl = Claim("C8", "5.3.2", "Ant takes longer than Directed to reach the goal; its mean and "
+               "standard deviation both fall rapidly with group size (both environments).",
+               "Per environment: Ant's mean and sd of time to first goal lower at the largest "
+               "group size than at the smallest, and Ant slower than Directed at the smallest. "
+               "All checks CONFIRMED, some PARTLY, none NOT CONFIRMED.")
+    hold = total = 0
+    cells = []
+    for w in d.worlds:
+        ns = [n for n in d.sizes if not math.isnan(d.m1(w, "ant", n, "first_goal_mean_s"))]
+        if len(ns) < 2:
+            continue
+        m = [d.m1(w, "ant", n, "first_goal_mean_s") for n in ns]
+        s = [d.m1(w, "ant", n, "first_goal_sd_s") for n in ns]
+        reached = [int(d.m1(w, "ant", n, "first_goal_n")) for n in ns]
+        ntr = [int(d.m1(w, "ant", n, "n")) for n in ns]
+        dm = d.m1(w, "directed", ns[0], "first_goal_mean_s")
+        checks = [m[-1] < m[0], (not math.isnan(s[0])) and (not math.isnan(s[-1])) and s[-1] < s[0]]
+        if not math.isnan(dm):
+            checks.append(m[0] > dm)
+        total += len(checks)
+        hold += sum(checks)
+        cells.append(f"{w}: mean " + " → ".join(_fmt(x) for x in m) + " s, sd " +
+                     " → ".join(_fmt(x) for x in s) + " s (reached: " +
+                     ", ".join(f"{k}/{t}" for k, t in zip(reached, ntr)) + ")" +
+                     (f"; Directed at {ns[0]}: {_fmt(dm)} s" if not math.isnan(dm) else ""))
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = f"{hold}/{total} checks hold. " + "; ".join(cells)
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("Before the first goal no crumb exists, so Ant's start-up is a random walk "
+                     "by N robots: its time is a minimum of N search times, whose mean and spread "
+                     "fall with N only on average — with few seeds, or trials that never reach "
+                     "the goal within the time limit (excluded), the ordering can flip.")
+    return cl
+
+
+def claim_hard_startup(d: Data) -> Claim:
+    cl = Claim("C9", "5.3.2", "On hard the start-up time is longer for small groups, and similar "
+               "to easy for large groups (Ant and Directed).",
+               "For Ant and Directed: hard's mean time to first goal above easy's at the smallest "
+               "group size, and within 25% of easy's at the largest. All CONFIRMED, some PARTLY.")
+    if not {"easy", "hard"} <= set(d.worlds) or len(d.sizes) < 2:
+        return cl
+    hold = total = 0
+    cells = []
+    lo, hi = d.sizes[0], d.sizes[-1]
+    for c in ("ant", "directed"):
+        el, hl = d.m1("easy", c, lo, "first_goal_mean_s"), d.m1("hard", c, lo, "first_goal_mean_s")
+        eh, hh = d.m1("easy", c, hi, "first_goal_mean_s"), d.m1("hard", c, hi, "first_goal_mean_s")
+        if not (math.isnan(el) or math.isnan(hl)):
+            total += 1
+            hold += hl > el
+        if not (math.isnan(eh) or math.isnan(hh)) and eh > 0:
+            total += 1
+            hold += abs(hh - eh) / eh <= 0.25
+        cells.append(f"{c}: {lo} robots easy {_fmt(el)} / hard {_fmt(hl)} s; {hi} robots easy "
+                     f"{_fmt(eh)} / hard {_fmt(hh)} s")
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = f"{hold}/{total} checks hold. " + "; ".join(cells)
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("The closed gap only lengthens routes that would have used it; on our map "
+                     "the first robot often arrives by the open route left of R1, so the two "
+                     "worlds' start-up times differ less (or more) than in the paper.")
+    return cl
+
+
+def claim_noise_80(d: Data) -> Claim:
+    cl = Claim("C10", "6.2", "With localization noise variance 8 m², success is around 80% of "
+               "that with perfect localization (both environments).",
+               "Pooled ratio sum(means at the largest noise)/sum(means at noise 0) over group "
+               "sizes, per environment: both within 0.7-0.9 CONFIRMED; one, or both within "
+               "0.5-1.0 PARTLY; else NOT CONFIRMED. Needs noise 8 in the sweep.")
+    if 8.0 not in d.noises or 0.0 not in d.noises:
+        return cl
+    ratios = {}
+    cells = []
+    for w in d.worlds:
+        z = [d.m2(w, n, 0.0) for n in d.sizes]
+        e = [d.m2(w, n, 8.0) for n in d.sizes]
+        pairs = [(a, b) for a, b in zip(z, e) if not (math.isnan(a) or math.isnan(b))]
+        if not pairs or sum(a for a, _ in pairs) <= 0:
+            continue
+        r = sum(b for _, b in pairs) / sum(a for a, _ in pairs)
+        ratios[w] = r
+        per = ", ".join(f"{n}: {_fmt(a)} → {_fmt(b)}" for n, (a, b) in zip(d.sizes, pairs))
+        cells.append(f"{w}: {_pct(r)} ({per})")
+    if not ratios:
+        return cl
+    inside = [0.7 <= r <= 0.9 for r in ratios.values()]
+    loose = [0.5 <= r <= 1.0 for r in ratios.values()]
+    if all(inside):
+        cl.verdict = CONFIRMED
+    elif any(inside) or all(loose):
+        cl.verdict = PARTLY
+    else:
+        cl.verdict = NOT
+    cl.numbers = "; ".join(cells)
+    if cl.verdict != CONFIRMED:
+        rs = list(ratios.values())
+        if max(rs) > 0.9:
+            cl.reason = ("Noise hurts less than in the paper. Our noise is white Gaussian per "
+                         "sensor update (variance as given, per axis), so the mean of many crumbs "
+                         "within the 2 m radius still points along the trail; the paper's noise "
+                         "model (per axis or radial, how often resampled) is not specified.")
+        else:
+            cl.reason = ("Noise hurts more than in the paper: with a 2 m crumb radius and "
+                         "sd 2.8 m position error, robots often see no crumbs (RandomWalk) or "
+                         "crumbs of the wrong part of the trail; a larger radius would average "
+                         "more crumbs. The paper's radius is not given.")
+    return cl
+
+
+def claim_noise_monotone(d: Data) -> Claim:
+    cl = Claim("C11", "6.2", "Success decreases as localization error increases, apparently "
+               "independently of group size.",
+               "Per (environment, group size): mean deliveries at the largest noise below noise "
+               "0. All cells CONFIRMED, some PARTLY, none NOT CONFIRMED.")
+    if len(d.noises) < 2:
+        return cl
+    hold = total = 0
+    cells = []
+    for w in d.worlds:
+        for n in d.sizes:
+            m = [d.m2(w, n, v) for v in d.noises]
+            if math.isnan(m[0]) or math.isnan(m[-1]):
+                continue
+            total += 1
+            hold += m[-1] < m[0]
+            cells.append(f"{w}/{n}: " + " → ".join(_fmt(x) for x in m))
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = f"{hold}/{total} cells (noise {', '.join(f'{v:g}' for v in d.noises)}): " + \
+        "; ".join(cells)
+    if cl.verdict != CONFIRMED and total:
+        cl.reason = ("Where noise does not lower success, the noiseless score is itself limited "
+                     "by congestion (many robots) or the window, not by trail quality.")
+    return cl
+
+
+def claim_random_walk(d: Data) -> Claim:
+    cl = Claim("C12", "6.2", "Time in RandomWalk increases with the number of robots, the "
+               "localization error and the difficulty of the environment.",
+               "Three checks over experiment 2's cells: largest vs smallest group size at each "
+               "(environment, noise); largest vs zero noise at each (environment, group size); "
+               "hard vs easy at each (group size, noise). CONFIRMED if all three hold in every "
+               "cell; PARTLY if each holds in most cells or some hold; NOT if none holds in most.")
+    if d.s2.empty:
+        return cl
+    res = {}
+    lo, hi = d.sizes[0], d.sizes[-1]
+    h = t = 0
+    for w in d.worlds:
+        for v in d.noises:
+            a, b = d.m2(w, lo, v, "random_walk_mean"), d.m2(w, hi, v, "random_walk_mean")
+            if len(d.sizes) > 1 and not (math.isnan(a) or math.isnan(b)):
+                t += 1
+                h += b > a
+    res["robots"] = (h, t)
+    h = t = 0
+    for w in d.worlds:
+        for n in d.sizes:
+            a, b = d.m2(w, n, d.noises[0], "random_walk_mean"), d.m2(w, n, d.noises[-1], "random_walk_mean")
+            if len(d.noises) > 1 and not (math.isnan(a) or math.isnan(b)):
+                t += 1
+                h += b > a
+    res["noise"] = (h, t)
+    h = t = 0
+    if {"easy", "hard"} <= set(d.worlds):
+        for n in d.sizes:
+            for v in d.noises:
+                a, b = d.m2("easy", n, v, "random_walk_mean"), d.m2("hard", n, v, "random_walk_mean")
+                if not (math.isnan(a) or math.isnan(b)):
+                    t += 1
+                    h += b > a
+    res["difficulty"] = (h, t)
+    tested = {k: v for k, v in res.items() if v[1]}
+    if not tested:
+        return cl
+    if all(hh == tt for hh, tt in tested.values()) and len(tested) == 3:
+        cl.verdict = CONFIRMED
+    elif any(hh * 2 > tt for hh, tt in tested.values()):
+        cl.verdict = PARTLY
+    else:
+        cl.verdict = NOT
+    def cell(w, n, v):
+        return _pct(d.m2(w, n, v, "random_walk_mean"))
+    grid = "; ".join(f"{w}: " + ", ".join(f"{n}r/v{v:g} {cell(w, n, v)}" for n in (lo, hi)
+                                          for v in (d.noises[0], d.noises[-1])) for w in d.worlds)
+    split = "; ".join(
+        f"{w}: frustration {_pct(np.nanmean([d.m2(w, n, v, 'rw_frustration_mean') for n in d.sizes for v in d.noises]))}"
+        f", no crumbs {_pct(np.nanmean([d.m2(w, n, v, 'rw_no_crumbs_mean') for n in d.sizes for v in d.noises]))}"
+        for w in d.worlds)
+    cl.numbers = (", ".join(f"{k}: {hh}/{tt}" for k, (hh, tt) in res.items()) +
+                  f". Mean RandomWalk share {grid}. Split (mean over cells) {split}")
+    if cl.verdict != CONFIRMED:
+        cl.reason = ("Our RandomWalk share for Ant is dominated by 'no crumbs nearby' (before the "
+                     "first goal, and off the trail), not by Frustration as in the paper's "
+                     "reading (avoiding obstacles); so it tracks how much of the time robots are "
+                     "off the trail, which depends on the crumb radius and lifetime more than on "
+                     "interference.")
+    return cl
+
+
+def claim_significance(d: Data) -> Claim:
+    cl = Claim("C13", "5.4", "The samples come from different distributions for each pair of "
+               "controllers except Ant and Directed in the easy environment with 15 robots.",
+               "Agreement of our t-test decision (p < 0.05) with the paper's Tables 3 and 5, "
+               "cell by cell: >= 90% of cells CONFIRMED, >= 60% PARTLY, else NOT CONFIRMED.")
+    agree = total = 0
+    diffs = []
+    for w in d.worlds:
+        paper = PAPER_TABLES.get((w, "t"), {})
+        for n in d.sizes:
+            if n not in paper:
+                continue
+            for i, pair in enumerate(PAIRS):
+                c = d.tests.get((w, n, pair))
+                if c is None or math.isnan(c.ttest.p):
+                    continue
+                total += 1
+                ours, theirs = c.ttest.p < 0.05, paper[n][i] < 0.05
+                agree += ours == theirs
+                if ours != theirs:
+                    diffs.append(f"{w}/{n}/{pair[0][:3]}-{pair[1][:3]} p={c.ttest.p:.3f} "
+                                 f"(paper {'< 0.001' if paper[n][i] < 0.001 else paper[n][i]})")
+    if total == 0:
+        return cl
+    share = agree / total
+    cl.verdict = CONFIRMED if share >= 0.9 else PARTLY if share >= 0.6 else NOT
+    cl.numbers = f"{agree}/{total} cells agree" + (f"; differing: {', '.join(diffs)}" if diffs else "")
+    if cl.verdict != CONFIRMED:
+        cl.reason = ("Cells differ where our Ant and Directed are closer (or the ordering flips, "
+                     "see C2-C4) than in the paper; with 3 seeds (--quick) few differences can "
+                     "reach p < 0.05.")
+    return cl
+
+
+ALL = (claim_random_worst, claim_easy_directed_beats_ant, claim_easy_ratio,
+       claim_hard_ant_beats_directed, claim_hard_reduces, claim_group_size,
+       claim_directed_startup, claim_ant_startup, claim_hard_startup, claim_noise_80,
+       claim_noise_monotone, claim_random_walk, claim_significance)
+
+
+def evaluate(s1, s2, tests, worlds, sizes, noises) -> list[Claim]:
+    d = Data(s1, s2, tests, worlds, sizes, noises)
+    out = []
+    for f in ALL:
+        try:
+            out.append(f(d))
+        except Exception as e:  # noqa: BLE001 (a claim that cannot be computed is reported)
+            c = Claim(f.__name__, "", f.__doc__ or f.__name__, "", UNTESTABLE,
+                      numbers=f"could not be evaluated: {type(e).__name__}: {e}")
+            out.append(c)
+    return out

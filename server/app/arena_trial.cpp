@@ -1,0 +1,267 @@
+// arena-trial: one trial of the paper's experiments. Starts arena-server and one controller
+// process per robot, waits for the end (first goal + window, section 5.2.2), and writes
+// DIR/metrics.json and DIR/final.png (crumbs drawn, Figure 3). Exits non-zero on failure,
+// and never leaves a child process behind.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <poll.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <regex>
+
+#include "child_process.h"
+
+namespace fs = std::filesystem;
+using arena::launch::ChildProcess;
+using nlohmann::json;
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+
+// a controller command given as "K:CMD": K processes of CMD
+struct Custom {
+  int count;
+  std::string command;
+};
+
+std::string Substitute(std::string text, const std::map<std::string, std::string>& values) {
+  for (const auto& [key, value] : values)
+    for (size_t at; (at = text.find("{" + key + "}")) != std::string::npos;) text.replace(at, key.size() + 2, value);
+  return text;
+}
+
+// reads what the child has written to the pipe so far, split into complete lines
+struct LineReader {
+  int fd;
+  std::string partial;
+  bool eof = false;
+  std::vector<std::string> Read(int timeout_ms) {
+    std::vector<std::string> lines;
+    pollfd p{fd, POLLIN, 0};
+    if (eof || ::poll(&p, 1, timeout_ms) <= 0) return lines;
+    char buffer[4096];
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n <= 0) {
+      eof = true;
+      return lines;
+    }
+    partial.append(buffer, size_t(n));
+    for (size_t nl; (nl = partial.find('\n')) != std::string::npos; partial.erase(0, nl + 1))
+      lines.push_back(partial.substr(0, nl));
+    return lines;
+  }
+};
+
+double Mean(const json& robots, const char* key) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& r : robots)
+    if (r.contains("report") && r["report"].contains(key)) {
+      sum += r["report"][key].get<double>();
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+double Sum(const json& robots, const char* key) {
+  double sum = 0;
+  for (const auto& r : robots)
+    if (r.contains("report") && r["report"].contains(key)) sum += r["report"][key].get<double>();
+  return sum;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run one trial: arena-server plus one controller process per robot."};
+  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial";
+  int robots = 10;
+  uint64_t seed = 1;
+  double noise = 0.0, window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
+  bool quiet = false, video = false;
+  std::vector<std::string> customs_text, controller_args;
+  app.add_option("--world", world, "world file")->check(CLI::ExistingFile)->capture_default_str();
+  app.add_option("--controller", controller, "random, directed or ant")
+      ->check(CLI::IsMember({"random", "directed", "ant"}))->capture_default_str();
+  app.add_option("--robots", robots, "number of robots")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--seed", seed, "seed of the trial (world and controllers)")->capture_default_str();
+  app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  app.add_option("--noise-variance", noise, "localization noise variance, m^2 (paper 6.1)")->capture_default_str();
+  app.add_option("--out", out_dir, "output directory")->capture_default_str();
+  app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
+  app.add_option("--time-limit", time_limit, "simulated seconds at most, goal or not")->capture_default_str();
+  app.add_option("--deadline", deadline, "lockstep: wall seconds a controller may take per tick")->capture_default_str();
+  app.add_option("--speedup", speedup, "realtime: simulated seconds per wall second")->capture_default_str();
+  app.add_option("--custom", customs_text, "\"K:CMD\": K robots run CMD instead ({server}, {seed}, {robot} substituted)");
+  app.add_option("--controller-arg", controller_args, "extra argument passed to every arena-controller (repeatable)");
+  app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
+  app.add_flag("--video", video, "also record DIR/run.avi");
+  app.add_flag("--quiet", quiet, "no progress output");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<Custom> customs;
+  int custom_robots = 0;
+  for (const auto& text : customs_text) {
+    static const std::regex kCustom(R"(^(\d+):(.+)$)");
+    std::smatch m;
+    if (!std::regex_match(text, m, kCustom)) {
+      std::cerr << "arena-trial: --custom wants K:CMD, got '" << text << "'\n";
+      return 2;
+    }
+    customs.push_back({std::stoi(m[1]), m[2]});
+    custom_robots += customs.back().count;
+  }
+  if (custom_robots > robots) {
+    std::cerr << "arena-trial: --custom asks for " << custom_robots << " robots of " << robots << "\n";
+    return 2;
+  }
+
+  // children: the server first, then the controllers
+  std::signal(SIGINT, [](int s) { g_signal = s; });
+  std::signal(SIGTERM, [](int s) { g_signal = s; });
+  std::signal(SIGHUP, [](int s) { g_signal = s; });
+  const auto wall_start = std::chrono::steady_clock::now();
+  const fs::path out(out_dir), logs = out / "logs";
+  fs::create_directories(logs);
+  fs::remove(out / "metrics.json");
+  const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
+  std::vector<std::string> server_args = {
+      (bin / "arena-server").string(), "--world", world, "--robots", std::to_string(robots),
+      "--seed", std::to_string(seed), "--mode", mode, "--noise-variance", std::to_string(noise),
+      "--goal-window", std::to_string(window), "--time-limit", std::to_string(time_limit),
+      "--deadline", std::to_string(deadline), "--speedup", std::to_string(speedup),
+      "--metrics", (out / "server_metrics.json").string(), "--screenshot", (out / "final.png").string(),
+      "--crumbs", (out / "crumbs.json").string(), "--progress-every", std::to_string(progress_every),
+      "--start-timeout", "60"};
+  if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
+  int failures = 0;
+  std::vector<std::string> problems;
+  json commands = json::array();
+  try {
+    ChildProcess server(server_args, (logs / "server.log").string(), true);
+    LineReader reader{server.stdout_fd()};
+    std::string address;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (address.empty() && !g_signal) {
+      for (const auto& line : reader.Read(100))
+        if (line.rfind("arena-server listening", 0) == 0) address = line;
+      if (server.Poll() || reader.eof || std::chrono::steady_clock::now() > give_up) {
+        std::cerr << "arena-trial: arena-server did not start (see " << (logs / "server.log").string() << ")\n";
+        return 1;
+      }
+    }
+    const std::string host_port = std::regex_replace(address, std::regex(R"(.*tcp=(\S+).*)"), "$1");
+
+    std::vector<std::unique_ptr<ChildProcess>> controllers;
+    int index = 0;
+    auto launch = [&](std::vector<std::string> args) {
+      commands.push_back(args);
+      controllers.push_back(std::make_unique<ChildProcess>(
+          args, (logs / ("controller-" + std::to_string(index) + ".log")).string()));
+      ++index;
+    };
+    for (const auto& custom : customs)
+      for (int k = 0; k < custom.count; ++k) {
+        const std::string cmd = Substitute(custom.command, {{"server", host_port},
+                                                           {"seed", std::to_string(seed * 1000 + index)},
+                                                           {"index", std::to_string(index)},
+                                                           {"robot", std::to_string(index)}});
+        launch({"/bin/sh", "-c", "exec " + cmd});
+      }
+    while (index < robots) {
+      std::vector<std::string> args = {(bin / "arena-controller").string(), "--type", controller, "--server",
+                                       host_port, "--robot", std::to_string(index),
+                                       "--seed", std::to_string(seed * 1000 + index), "--name", controller};
+      args.insert(args.end(), controller_args.begin(), controller_args.end());
+      launch(args);
+    }
+
+    // wait for the server to end the run, showing progress
+    const bool tty = ::isatty(STDERR_FILENO);
+    std::vector<bool> reported(controllers.size(), false);
+    while (!server.Poll()) {
+      if (g_signal) {
+        std::cerr << "\narena-trial: interrupted; stopping the server\n";
+        server.Signal(SIGTERM);
+        server.Wait(10.0);
+        break;
+      }
+      for (const auto& line : reader.Read(200))
+        if (!quiet && line.rfind("progress ", 0) == 0) {
+          std::cerr << (tty ? "\r" : "") << "[" << controller << " x" << robots << " seed " << seed << "] "
+                    << line.substr(9) << (tty ? "   " : "\n") << std::flush;
+        }
+      for (size_t i = 0; i < controllers.size(); ++i)
+        if (auto st = controllers[i]->Poll(); st && *st != 0 && !reported[i]) {
+          reported[i] = true;
+          ++failures;
+          problems.push_back("controller " + std::to_string(i) + " exited with status " + std::to_string(*st) +
+                             " (see " + (logs / ("controller-" + std::to_string(i) + ".log")).string() + ")");
+          std::cerr << "\narena-trial: " << problems.back() << "; stopping the trial\n";
+          server.Signal(SIGTERM);  // a failed controller makes the trial invalid: end it now
+        }
+    }
+    if (!quiet && tty) std::cerr << "\n";
+    const int server_status = server.Wait(30.0).value_or(-1);
+    if (server_status != 0) problems.push_back("arena-server exited with status " + std::to_string(server_status));
+    // the controllers got "end": give them a moment, then make sure
+    for (size_t i = 0; i < controllers.size(); ++i) {
+      const int st = controllers[i]->Wait(2.0) ? *controllers[i]->Poll() : controllers[i]->Terminate(1.0);
+      if (st != 0 && !reported[i] && !g_signal && server_status == 0) {
+        ++failures;
+        problems.push_back("controller " + std::to_string(i) + " exited with status " + std::to_string(st));
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "arena-trial: " << e.what() << "\n";
+    return 1;
+  }
+
+  // the trial's metrics: the server's, plus what the trial knows and the controllers reported
+  json m;
+  try {
+    std::ifstream in(out / "server_metrics.json");
+    m = json::parse(in);
+  } catch (const std::exception& e) {
+    std::cerr << "arena-trial: no metrics from the server (" << e.what() << "); see " << (logs / "server.log").string()
+              << "\n";
+    return 1;
+  }
+  const json& per_robot = m["per_robot"];
+  m["controller"] = controller;
+  m["noise_variance"] = noise;
+  m["window_s"] = window;
+  m["random_walk_fraction"] = Mean(per_robot, "random_walk_fraction");
+  m["random_walk_frustration_fraction"] = Mean(per_robot, "random_walk_frustration_fraction");
+  m["random_walk_no_crumbs_fraction"] = Mean(per_robot, "random_walk_no_crumbs_fraction");
+  m["crumbs_sent"] = Sum(per_robot, "crumbs_announced");
+  m["crumbs_received"] = Sum(per_robot, "crumbs_received");
+  m["trial_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  m["controller_failures"] = failures;
+  m["problems"] = problems;
+  m["commands"] = commands;
+  m["customs"] = customs_text;
+  {
+    std::ofstream o(out / "metrics.json.tmp");
+    o << m.dump(2) << "\n";
+  }
+  fs::rename(out / "metrics.json.tmp", out / "metrics.json");
+  if (!quiet)
+    std::cerr << "arena-trial: " << controller << " x" << robots << " on " << world << " seed " << seed
+              << ": first goal " << (m["time_to_first_goal_s"].is_null() ? std::string("never") : m["time_to_first_goal_s"].dump())
+              << " s, deliveries " << m["deliveries"] << " in the window, " << m["broken_robots"] << " broken, "
+              << m["trial_wall_s"].get<double>() << " s wall -> " << (out / "metrics.json").string() << "\n";
+  if (g_signal) return 128 + g_signal;
+  if (!problems.empty()) {
+    for (const auto& p : problems) std::cerr << "arena-trial: " << p << "\n";
+    return 1;
+  }
+  return 0;
+}

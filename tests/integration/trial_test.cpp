@@ -1,0 +1,112 @@
+// arena-trial end to end: a real server and real controller processes.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include "arena_processes.h"
+
+namespace arena::testing {
+namespace {
+
+using nlohmann::json;
+
+class TrialTest : public ::testing::Test {
+ protected:
+  // runs arena-trial to completion; its exit status
+  int Trial(const std::vector<std::string>& args, const fs::path& out) {
+    std::vector<std::string> argv = {std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    launch::ChildProcess p(argv, (dir_.path() / "trial.log").string());
+    return p.Wait(300).value_or(-1);
+  }
+  std::string Maps(const std::string& name) { return std::string(ARENA_SOURCE_DIR) + "/maps/" + name + ".yaml"; }
+  ScratchDir dir_;
+};
+
+TEST_F(TrialTest, AShortTrialWritesMetricsAndAPicture) {
+  const fs::path out = dir_.path() / "directed";
+  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--seed", "2", "--window", "20"}, out), 0);
+  const json m = ReadJson(out / "metrics.json");
+  EXPECT_EQ(m["controller"], "directed");
+  EXPECT_EQ(m["robots"], 3);
+  EXPECT_EQ(m["seed"], 2);
+  EXPECT_EQ(m["mode"], "lockstep");
+  EXPECT_EQ(m["end_reason"], "goal_window");
+  ASSERT_TRUE(m["time_to_first_goal_s"].is_number());
+  EXPECT_LT(m["time_to_first_goal_s"].get<double>(), 40.0) << "Directed heads straight for the goal";
+  EXPECT_NEAR(m["simulated_s"].get<double>(), m["time_to_first_goal_s"].get<double>() + 20.0, 0.11);
+  EXPECT_GE(m["deliveries"].get<int>(), 0);
+  EXPECT_EQ(m["per_robot"].size(), 3u);
+  EXPECT_EQ(m["broken_robots"], 0);
+  for (const auto& r : m["per_robot"]) {
+    EXPECT_EQ(r["controller"], "directed");
+    EXPECT_GT(r["report"]["ticks"].get<double>(), 100);
+  }
+  EXPECT_TRUE(m.contains("random_walk_fraction"));
+  EXPECT_GT(fs::file_size(out / "final.png"), 1000u);
+}
+
+TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
+  std::vector<json> runs;
+  for (int i = 0; i < 2; ++i) {
+    const fs::path out = dir_.path() / ("ant" + std::to_string(i));
+    ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "5", "--window", "30"}, out), 0);
+    runs.push_back(ReadJson(out / "metrics.json"));
+  }
+  EXPECT_GT(runs[0]["crumb_channel"]["datagrams_heard"].get<int>(), 0) << "crumbs went over UDP";
+  EXPECT_GT(runs[0]["crumbs_received"].get<double>(), 0);
+  for (const char* key : {"state_hash", "ticks", "deliveries", "deliveries_total", "time_to_first_goal_s",
+                          "crumbs_received", "crumbs_sent", "random_walk_fraction"})
+    EXPECT_EQ(runs[0][key], runs[1][key]) << key;
+  // a different seed is a different run
+  const fs::path other = dir_.path() / "ant-other";
+  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "6", "--window", "30"}, other), 0);
+  EXPECT_NE(ReadJson(other / "metrics.json")["state_hash"], runs[0]["state_hash"]);
+}
+
+TEST_F(TrialTest, BadArgumentsFailWithAMessage) {
+  EXPECT_NE(Trial({"--world", "/no/such/world.yaml"}, dir_.path() / "x"), 0);
+  EXPECT_NE(Trial({"--world", Maps("easy"), "--robots", "2", "--custom", "3:true"}, dir_.path() / "y"), 0);
+  std::ifstream log(dir_.path() / "trial.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("--custom asks for 3 robots of 2"), std::string::npos) << text;
+}
+
+TEST_F(TrialTest, AFailingControllerMakesTheTrialFailButKeepsTheMetrics) {
+  const fs::path out = dir_.path() / "failing";
+  EXPECT_NE(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "2", "--window", "5",
+                   "--time-limit", "30", "--custom", "1:/bin/sh -c 'exit 3'"}, out), 0);
+  const json m = ReadJson(out / "metrics.json");
+  EXPECT_EQ(m["controller_failures"], 1);
+  EXPECT_EQ(m["robots_claimed"], 1);
+}
+
+void ExpectNoProcessLeft(const fs::path& out) {
+  // children die with the launcher (PR_SET_PDEATHSIG) or are ended by it
+  for (int i = 0; i < 50 && !ProcessesMentioning(out.string()).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_TRUE(ProcessesMentioning(out.string()).empty());
+}
+
+TEST_F(TrialTest, KillingTheLauncherLeavesNoProcessBehind) {
+  for (int signo : {SIGKILL, SIGTERM, SIGINT}) {
+    const fs::path out = dir_.path() / ("killed-" + std::to_string(signo));
+    // realtime, so the trial is still running when the signal comes
+    launch::ChildProcess trial({std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet",
+                                "--world", Maps("easy"), "--controller", "ant", "--robots", "4", "--mode",
+                                "realtime", "--time-limit", "600"},
+                               (dir_.path() / "killed.log").string());
+    for (int i = 0; i < 100 && ProcessesMentioning(out.string()).size() < 2; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_GE(ProcessesMentioning(out.string()).size(), 2u) << "the server and controllers run";
+    ::kill(trial.pid(), signo);
+    const auto status = trial.Wait(20);
+    ASSERT_TRUE(status);
+    EXPECT_NE(*status, 0);
+    ExpectNoProcessLeft(out);
+    if (signo != SIGKILL) EXPECT_TRUE(fs::exists(out / "metrics.json")) << "an interrupted trial still writes metrics";
+  }
+}
+
+}  // namespace
+}  // namespace arena::testing

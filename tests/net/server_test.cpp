@@ -1,0 +1,323 @@
+// arena-server end to end: a real server process on port 0, real client sockets.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <atomic>
+#include <thread>
+
+#include "arena/client/client.h"
+#include "arena/client/crumb_channel.h"
+#include "arena_processes.h"
+
+namespace arena::testing {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// a raw line-level peer, for what the client library would never send
+class RawPeer {
+ public:
+  explicit RawPeer(uint16_t port, int rcvbuf = 0) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (rcvbuf > 0) setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) throw std::runtime_error("connect");
+  }
+  ~RawPeer() { Close(); }
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  void Send(const std::string& line) { ASSERT_EQ(::send(fd_, line.data(), line.size(), MSG_NOSIGNAL), ssize_t(line.size())); }
+  // next line as JSON, or null on close or timeout
+  json Next(double timeout_s = 5.0) {
+    const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      if (auto nl = buffer_.find('\n'); nl != std::string::npos) {
+        std::string line = buffer_.substr(0, nl);
+        buffer_.erase(0, nl + 1);
+        return json::parse(line);
+      }
+      const int left = int(std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count());
+      pollfd p{fd_, POLLIN, 0};
+      if (left <= 0 || ::poll(&p, 1, left) <= 0) return nullptr;
+      char chunk[65536];
+      const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+      if (n <= 0) return nullptr;
+      buffer_.append(chunk, size_t(n));
+    }
+  }
+  // the next message of a type, skipping others
+  json NextOf(const std::string& type, double timeout_s = 5.0) {
+    for (json m = Next(timeout_s); !m.is_null(); m = Next(timeout_s))
+      if (m["type"] == type) return m;
+    return nullptr;
+  }
+  // sends a line and expects a typed error back
+  void ExpectError(const std::string& line, const std::string& code, bool fatal = false) {
+    Send(line);
+    const json e = NextOf("error");
+    ASSERT_FALSE(e.is_null()) << "no error for " << line.substr(0, 80);
+    EXPECT_EQ(e["code"], code) << line.substr(0, 80) << " -> " << e.dump();
+    EXPECT_EQ(e["fatal"], fatal) << e.dump();
+  }
+
+ private:
+  int fd_ = -1;
+  std::string buffer_;
+};
+
+class ServerTest : public ::testing::Test {
+ protected:
+  ServerProcess Start(int robots, std::vector<std::string> args, const std::string& sensors = "") {
+    const auto world = dir_.Write("world.yaml", sensors.empty() ? RoomWorld(robots) : RoomWorld(robots, sensors));
+    args.insert(args.end(), {"--metrics", (dir_.path() / "metrics.json").string()});
+    return ServerProcess(world, args, dir_.path() / "server.log");
+  }
+  json Metrics() { return ReadJson(dir_.path() / "metrics.json"); }
+  ScratchDir dir_;
+};
+
+TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
+  auto server = Start(2, {"--wait-for", "2", "--time-limit", "1"});
+  RawPeer peer(server.port());
+  const json hello = peer.Next();
+  ASSERT_EQ(hello["type"], "hello");
+  EXPECT_EQ(hello["protocol"], "1.0");
+  EXPECT_EQ(hello["robots"], 2);
+  EXPECT_EQ(hello["free_robots"], json::array({0, 1}));
+  EXPECT_EQ(hello["crumb_port"], server.udp());
+  EXPECT_EQ(hello["run"], server.run());
+  EXPECT_EQ(hello["mode"], "lockstep");
+  peer.Send(R"({"type":"join","protocol":"1.0","name":"raw","robots":[1]})" "\n");
+  const json welcome = peer.Next();
+  ASSERT_EQ(welcome["type"], "welcome");
+  EXPECT_EQ(welcome["robots"], json::array({1}));
+  // the client library does the same, taking the other robot
+  client::Client c({"127.0.0.1", server.port(), "lib", {}, 1});
+  EXPECT_EQ(c.welcome().robots, std::vector<int>{0});
+  EXPECT_EQ(c.hello().free_robots, std::vector<int>{0});
+}
+
+TEST_F(ServerTest, EveryBadInputGetsItsTypedErrorAndHarmsNobody) {
+  auto server = Start(2, {"--wait-for", "2", "--time-limit", "1"});
+  RawPeer a(server.port());
+  a.NextOf("hello");
+  a.ExpectError("this is not json\n", "malformed_json");
+  a.ExpectError(R"({"type":"dance"})" "\n", "unknown_type");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0})" "\n", "missing_field");
+  a.ExpectError(R"({"type":"join","protocol":"1.0","count":"two"})" "\n", "bad_field");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":1,"turn_rate_radps":0})" "\n", "not_joined");
+  a.ExpectError(std::string(70000, 'x') + "\n", "line_too_long");
+  a.ExpectError(R"({"type":"join","protocol":"1.0","robots":[5]})" "\n", "no_such_robot");
+  a.Send(R"({"type":"join","protocol":"1.0","robots":[0]})" "\n");
+  ASSERT_EQ(a.NextOf("welcome")["robots"], json::array({0}));
+  a.ExpectError(R"({"type":"join","protocol":"1.0","robots":[1]})" "\n", "already_joined");
+  a.ExpectError(R"({"type":"demand","robot":1,"tick":0,"speed_mps":1,"turn_rate_radps":0})" "\n", "not_owner");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":1e400,"turn_rate_radps":0})" "\n", "bad_field");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":"fast","turn_rate_radps":0})" "\n", "bad_field");
+  // someone else's robot
+  RawPeer b(server.port());
+  b.NextOf("hello");
+  b.ExpectError(R"({"type":"join","protocol":"1.0","robots":[0]})" "\n", "robot_taken");
+  // another MAJOR version: fatal, the connection closes
+  RawPeer c(server.port());
+  c.NextOf("hello");
+  c.ExpectError(R"({"type":"join","protocol":"2.0","count":1})" "\n", "version_mismatch", true);
+  EXPECT_TRUE(c.Next(2.0).is_null()) << "closed after a fatal error";
+  // an abrupt disconnect in the middle of a line
+  {
+    RawPeer d(server.port());
+    d.NextOf("hello");
+    d.Send(R"({"type":"join","proto)");
+  }
+  // a flood: over the rate limit messages are dropped with rate_limited, nothing else happens
+  std::string flood;
+  for (int i = 0; i < 3000; ++i) flood += R"({"type":"report","robot":0,"values":{"x":1}})" "\n";
+  a.Send(flood);
+  EXPECT_EQ(a.NextOf("error")["code"], "rate_limited");
+  // the server is fine: b takes the free robot, the run starts and ends normally
+  b.Send(R"({"type":"join","protocol":"1.0","robots":[1]})" "\n");
+  EXPECT_EQ(b.NextOf("welcome")["robots"], json::array({1}));
+  const json s = b.NextOf("sensor");
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(s["robot"], 1);
+  EXPECT_EQ(s["tick"], 0);
+  EXPECT_EQ(server.process().Poll(), std::nullopt) << "still running";
+}
+
+TEST_F(ServerTest, ConnectionCapRefusesWithServerFull) {
+  auto server = Start(1, {"--max-connections", "1", "--time-limit", "1"});
+  RawPeer first(server.port());
+  ASSERT_EQ(first.Next()["type"], "hello");
+  RawPeer second(server.port());
+  const json e = second.Next();
+  ASSERT_EQ(e["type"], "error") << "no hello: the refusal comes instead";
+  EXPECT_EQ(e["code"], "server_full");
+  EXPECT_TRUE(second.Next(2.0).is_null());
+}
+
+TEST_F(ServerTest, RealtimeSendsTenMessagesPerSecondAndDemandsMoveTheRobot) {
+  auto server = Start(1, {"--mode", "realtime", "--time-limit", "3.5"});
+  client::Client c({"127.0.0.1", server.port(), "rt", {}, 1});
+  ASSERT_FALSE(c.lockstep());
+  auto first = c.NextSensor(2.0);
+  ASSERT_TRUE(first);
+  const double x0 = (*first->position_m)[0];
+  // one demand, sent once: the robot keeps it
+  c.SendDemand(0, first->tick, 1.0, 0.0);
+  const auto start = Clock::now();
+  int messages = 0;
+  std::optional<protocol::Sensor> last;
+  while (auto s = c.NextSensor(2.0)) {
+    ++messages;
+    last = s;
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  EXPECT_NEAR(messages / wall, 10.0, 1.0) << messages << " messages in " << wall << " s";
+  ASSERT_TRUE(last);
+  EXPECT_NEAR((*last->position_m)[0] - x0, 1.0 * last->time_s, 0.3) << "1 m/s along +x";
+  EXPECT_NEAR(*last->speed_mps, 1.0, 0.05);
+  ASSERT_TRUE(c.end());
+  EXPECT_EQ(c.end()->reason, "time_limit");
+  server.Wait(5);
+  const json m = Metrics();
+  EXPECT_EQ(m["mode"], "realtime");
+  ASSERT_TRUE(m.contains("tick_lateness_ms"));
+  EXPECT_LT(m["tick_lateness_ms"]["p99"].get<double>(), 50.0);
+}
+
+TEST_F(ServerTest, LockstepBrokenControllersStopAndTheRunGoesOn) {
+  auto server = Start(3, {"--time-limit", "4", "--deadline", "0.5"});
+  std::atomic<int> good_ticks{0};
+  std::thread good([&] {
+    client::Client c({"127.0.0.1", server.port(), "good", {0}, 1});
+    while (auto s = c.NextSensor(5.0)) {
+      c.SendDemand(0, s->tick, 0.5, 0.1);
+      ++good_ticks;
+    }
+  });
+  std::thread vanishing([&] {
+    client::Client c({"127.0.0.1", server.port(), "vanishing", {1}, 1});
+    while (auto s = c.NextSensor(5.0)) {
+      if (s->tick == 20) return;  // disconnects abruptly (the destructor closes the socket)
+      c.SendDemand(1, s->tick, 0.5, 0.0);
+    }
+  });
+  std::thread silent([&] {
+    client::Client c({"127.0.0.1", server.port(), "silent", {2}, 1});
+    while (auto s = c.NextSensor(5.0)) {
+      if (s->tick >= 10) continue;  // stays connected but stops answering
+      c.SendDemand(2, s->tick, 0.5, 0.0);
+    }
+  });
+  good.join();
+  vanishing.join();
+  silent.join();
+  ASSERT_EQ(server.Wait(10), 0);
+  const json m = Metrics();
+  EXPECT_EQ(m["end_reason"], "time_limit");
+  EXPECT_EQ(m["ticks"], 40);
+  EXPECT_EQ(good_ticks.load(), 40) << "the good controller saw every tick";
+  EXPECT_EQ(m["broken_robots"], 2);
+  EXPECT_FALSE(m["per_robot"][0]["broken"]);
+  EXPECT_EQ(m["per_robot"][1]["broken_reason"], "disconnect");
+  EXPECT_EQ(m["per_robot"][1]["broken_tick"], 20);
+  EXPECT_EQ(m["per_robot"][2]["broken_reason"], "deadline");
+  EXPECT_EQ(m["per_robot"][2]["broken_tick"], 10);
+}
+
+TEST_F(ServerTest, AClientThatStopsReadingLosesOnlyItsOwnStaleMessages) {
+  // 8 laser-carrying robots on a connection that never reads, 1 on one that does, at 5x
+  auto server = Start(9, {"--mode", "realtime", "--speedup", "5", "--time-limit", "20"},
+                      "[position, compass, odometry, sonar, laser, regions, landmarks]");
+  RawPeer lazy(server.port(), 4096);
+  lazy.NextOf("hello");
+  lazy.Send(R"({"type":"join","protocol":"1.0","robots":[0,1,2,3,4,5,6,7]})" "\n");
+  ASSERT_FALSE(lazy.NextOf("welcome").is_null());
+  client::Client reader({"127.0.0.1", server.port(), "reader", {8}, 1});
+  const auto start = Clock::now();
+  int got = 0;
+  while (Clock::now() - start < std::chrono::seconds(3))
+    if (reader.NextSensor(1.0)) ++got;
+  EXPECT_GT(got, int(0.9 * 3 * 50)) << "the reader keeps its 50 messages per second";
+  server.process().Signal(SIGTERM);
+  ASSERT_EQ(server.Wait(10), 0);
+  const json m = Metrics();
+  EXPECT_EQ(m["end_reason"], "sigterm") << "a signal still writes the metrics";
+  EXPECT_GT(m["sessions"]["sensor_dropped"].get<int>(), 0) << "the lazy reader's oldest sensor messages went";
+}
+
+TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
+  auto server = Start(2, {"--time-limit", "2"});
+  std::thread other([&] {
+    client::Client c({"127.0.0.1", server.port(), "listener", {1}, 1});
+    client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run);
+    client::CrumbInbox inbox(channel, c);
+    size_t received = 0;
+    while (auto s = c.NextSensor(5.0)) {
+      for (const auto& d : inbox.Collect(*s)) received += d.crumbs.size();
+      c.SendDemand(1, s->tick, 0, 0);
+    }
+    EXPECT_EQ(received, 300u) << "every announced crumb, exactly once";
+  });
+  client::Client c({"127.0.0.1", server.port(), "sender", {0}, 1});
+  client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run);
+  client::CrumbInbox inbox(channel, c);
+  std::vector<protocol::Crumb> crumbs;
+  for (int i = 0; i < 300; ++i) crumbs.push_back({i * 0.1, 1.0, 0.5, i * 0.1});
+  size_t own = 0;
+  while (auto s = c.NextSensor(5.0)) {
+    for (const auto& d : inbox.Collect(*s)) own += d.crumbs.size();
+    std::vector<protocol::CrumbDatagram> sent;
+    if (s->tick == 3) {
+      sent = channel.Broadcast(0, crumbs);
+      EXPECT_GT(sent.size(), 1u) << "300 crumbs need several datagrams";
+    }
+    if (s->tick == 4) {
+      ASSERT_TRUE(s->crumbs_due);
+      EXPECT_EQ(s->crumbs_due->size(), channel.stats().datagrams_sent) << "announced a tick later";
+    }
+    c.SendDemand(0, s->tick, 0, 0, sent);
+  }
+  other.join();
+  EXPECT_EQ(own, 300u) << "the sender hears its own crumbs too";
+  server.Wait(5);
+  const json m = Metrics();
+  EXPECT_GT(m["crumb_channel"]["datagrams_heard"].get<int>(), 0) << "the server heard them on UDP";
+  EXPECT_EQ(m["crumb_channel"]["crumbs"], 300);
+}
+
+TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
+  auto server = Start(1, {"--time-limit", "1"});
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  const int one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(server.udp());
+  inet_pton(AF_INET, "127.255.255.255", &to.sin_addr);
+  auto send = [&](const std::string& text) {
+    ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+  };
+  send("garbage");
+  send(std::string(5000, '{'));
+  send(R"({"type":"crumbs","v":1,"run":"someone-else","sender":0,"seq":0,"part":0,"parts":1,"crumbs":[]})");
+  ::close(fd);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  client::Client c({"127.0.0.1", server.port(), "c", {}, 1});
+  while (auto s = c.NextSensor(5.0)) c.SendDemand(0, s->tick, 0, 0);
+  server.Wait(5);
+  const json m = Metrics();
+  EXPECT_EQ(m["crumb_channel"]["malformed_dropped"], 2);
+  EXPECT_EQ(m["crumb_channel"]["foreign_run_dropped"], 1);
+}
+
+}  // namespace
+}  // namespace arena::testing

@@ -1,0 +1,123 @@
+#pragma once
+// Real arena-server and arena-trial processes for the integration tests, started on port 0.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <poll.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.h"
+
+namespace arena::testing {
+
+namespace fs = std::filesystem;
+
+/// A scratch directory removed at the end of the test.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("arena_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+  fs::path Write(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return path_ / name;
+  }
+
+ private:
+  fs::path path_;
+};
+
+/// A 20 m x 10 m walled room, home left, goal right, robots at fixed poses facing +x.
+inline std::string RoomWorld(int robots, const std::string& sensors = "[position, compass, odometry, sonar, regions, landmarks]") {
+  std::string poses;
+  for (int i = 0; i < robots; ++i)
+    poses += "[" + std::to_string(2.0 + 1.5 * (i % 10)) + ", " + std::to_string(2.0 + 1.5 * (i / 10)) + ", 0.0], ";
+  return "map:\n  ascii: |\n"
+         "    ####################\n"
+         "    #..................#\n    #..................#\n    #..................#\n    #..................#\n"
+         "    #..................#\n    #..................#\n    #..................#\n    #..................#\n"
+         "    ####################\n"
+         "  resolution_m: 1.0\n"
+         "zones:\n  - {name: home, min_m: [1, 1], max_m: [4, 9]}\n  - {name: goal, min_m: [16, 1], max_m: [19, 9]}\n"
+         "robots:\n  poses: [" + poses.substr(0, poses.size() - 2) + "]\n  sensors: " + sensors + "\n";
+}
+
+/// arena-server on 127.0.0.1 port 0; parses its first line.
+class ServerProcess {
+ public:
+  ServerProcess(const fs::path& world, std::vector<std::string> args, const fs::path& log) {
+    std::vector<std::string> argv = {std::string(ARENA_BIN_DIR) + "/arena-server", "--world", world.string(), "--port", "0"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    process_ = std::make_unique<launch::ChildProcess>(argv, log.string(), true);
+    std::string line;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < until) {
+      pollfd p{process_->stdout_fd(), POLLIN, 0};
+      if (::poll(&p, 1, 100) > 0) {
+        char c;
+        if (::read(process_->stdout_fd(), &c, 1) != 1) break;
+        if (c == '\n') break;
+        line += c;
+      }
+    }
+    std::smatch m;
+    static const std::regex kLine(R"(tcp=([^:]+):(\d+) udp=(\d+) run=(\S+))");
+    if (!std::regex_search(line, m, kLine)) throw std::runtime_error("arena-server did not start: '" + line + "'");
+    host_ = m[1];
+    port_ = uint16_t(std::stoi(m[2]));
+    udp_ = uint16_t(std::stoi(m[3]));
+    run_ = m[4];
+  }
+  uint16_t port() const { return port_; }
+  uint16_t udp() const { return udp_; }
+  const std::string& run() const { return run_; }
+  std::string address() const { return host_ + ":" + std::to_string(port_); }
+  launch::ChildProcess& process() { return *process_; }
+  /// Waits for the server to exit; its status.
+  std::optional<int> Wait(double timeout_s) { return process_->Wait(timeout_s); }
+
+ private:
+  std::unique_ptr<launch::ChildProcess> process_;
+  std::string host_;
+  uint16_t port_ = 0, udp_ = 0;
+  std::string run_;
+};
+
+inline nlohmann::json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("missing " + path.string());
+  return nlohmann::json::parse(in);
+}
+
+/// Pids of live processes whose command line mentions `needle`.
+inline std::vector<int> ProcessesMentioning(const std::string& needle) {
+  std::vector<int> pids;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
+    std::string cmdline((std::istreambuf_iterator<char>(in)), {});
+    std::ifstream stat(entry.path() / "stat");
+    std::string stat_line;
+    std::getline(stat, stat_line);
+    const bool zombie = stat_line.find(") Z ") != std::string::npos;
+    if (!zombie && cmdline.find(needle) != std::string::npos && std::stoi(name) != ::getpid()) pids.push_back(std::stoi(name));
+  }
+  return pids;
+}
+
+}  // namespace arena::testing
