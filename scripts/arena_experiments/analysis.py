@@ -65,7 +65,7 @@ def load_frame(results_path: str, tasks: list[Task]) -> tuple[pd.DataFrame, dict
         df[c] = pd.to_numeric(df[c], errors="coerce")
     info = {"rows_in_file": len(rows), "bad_lines": bad, "planned": len(keys), "ok": len(chosen),
             "failed": failed, "missing": missing,
-            "other_rows": sum(1 for k in latest if k not in set(keys)),
+            "other_rows": len(set(latest) - set(keys)),
             "binary_hashes": sorted({str(r.get("binary_hash")) for r in chosen}),
             "mismatches": [(Task.from_dict(r).label(), r["mismatch"]) for r in chosen
                            if isinstance(r.get("mismatch"), list) and r["mismatch"]]}

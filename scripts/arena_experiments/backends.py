@@ -9,11 +9,13 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import sys
 import tempfile
 import time
 import traceback
 import zipfile
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict
 from typing import Iterator
 
@@ -36,37 +38,61 @@ def failed_row(task: Task, error: str) -> dict:
 
 
 def _worker_init():
-    """Pool workers die with the driver (also on SIGKILL), and their trials die with them."""
+    """Pool workers die with the driver (also on SIGKILL: PR_SET_PDEATHSIG), and their trials
+    die with them. They ignore SIGINT: on Ctrl-C the driver stops them itself, so a keyboard
+    interrupt is never mistaken for a broken pool."""
     from .trial import _set_pdeathsig
 
     _set_pdeathsig()
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+POOL_RESTARTS = 3
 
 
 def local_backend(tasks: list[Task], jobs: int, run_kwargs: dict) -> Iterator[dict]:
+    """A process pool of `jobs` workers, each running one trial at a time. If a worker dies
+    abruptly (OOM killer, a stray kill), the pool is rebuilt and the trials it lost are
+    resubmitted, up to POOL_RESTARTS times; after that they are recorded as failed."""
     ctx = mp.get_context("spawn")
     kwargs = dict(run_kwargs, pdeathsig=True)
-    ex = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=ctx, initializer=_worker_init)
-    finished = False
-    try:
-        futures = {ex.submit(run_trial, t, **kwargs): t for t in tasks}
-        for fut in as_completed(futures):
-            try:
-                row = fut.result()
-            except Exception as e:  # a worker died (BrokenProcessPool) or the runner raised
-                row = failed_row(futures[fut], f"local backend: {type(e).__name__}: {e}")
-            yield row
-        finished = True
-    finally:
-        if finished:
-            ex.shutdown(wait=True)
-        else:  # interrupted (Ctrl-C, an error in the driver, the generator closed)
-            procs = list((getattr(ex, "_processes", None) or {}).values())
-            ex.shutdown(wait=False, cancel_futures=True)
-            # workers still running a trial get SIGTERM; their trials die with them (pdeathsig)
-            for p in procs:
-                if p.is_alive():
-                    p.terminate()
+    todo = list(tasks)
+    restarts = 0
+    while todo:
+        lost: list[Task] = []
+        ex = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=ctx,
+                                 initializer=_worker_init)
+        finished = False
+        try:
+            futures = {ex.submit(run_trial, t, **kwargs): t for t in todo}
+            for fut in as_completed(futures):
+                try:
+                    row = fut.result()
+                except BrokenProcessPool as e:
+                    if restarts < POOL_RESTARTS:
+                        lost.append(futures[fut])
+                        continue
+                    row = failed_row(futures[fut], f"local backend: a pool worker died "
+                                     f"({POOL_RESTARTS} pool restarts already): {e}")
+                except Exception as e:  # noqa: BLE001 (the runner itself raised)
+                    row = failed_row(futures[fut], f"local backend: {type(e).__name__}: {e}")
+                yield row
+            finished = True
+        finally:
+            if finished:
+                ex.shutdown(wait=True)
+            else:  # interrupted (Ctrl-C, an error in the driver, the generator closed)
+                procs = list((getattr(ex, "_processes", None) or {}).values())
+                ex.shutdown(wait=False, cancel_futures=True)
+                # the workers get SIGTERM; their trials die with them (pdeathsig)
+                for p in procs:
+                    if p.is_alive():
+                        p.terminate()
+        if lost:
+            restarts += 1
+            print(f"reproduce: a pool worker died; restarting the pool for {len(lost)} "
+                  f"trials ({restarts}/{POOL_RESTARTS})", file=sys.stderr)
+        todo = lost
 
 
 def ray_backend(tasks: list[Task], address: str | None, run_kwargs: dict,

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from .analysis import PAIRS, PAPER_TABLES
+from .stats import format_p
 
 CONFIRMED, PARTLY, NOT, UNTESTABLE = "CONFIRMED", "PARTLY", "NOT CONFIRMED", "NOT TESTABLE"
 
@@ -135,20 +136,19 @@ def claim_easy_directed_beats_ant(d: Data) -> Claim:
 def claim_easy_ratio(d: Data) -> Claim:
     cl = Claim("C3", "5.3.1", "On easy, Ant achieves approximately 85% of Directed's score.",
                "Pooled ratio sum(Ant means)/sum(Directed means) over group sizes on easy: within "
-               "0.75-0.95 CONFIRMED; 0.5-0.75 or 0.95-1.0 (Ant still behind) PARTLY; else NOT "
-               "CONFIRMED.")
-    a = [d.m1("easy", "ant", n) for n in d.sizes]
-    di = [d.m1("easy", "directed", n) for n in d.sizes]
-    pairs = [(x, y) for x, y in zip(a, di) if not (math.isnan(x) or math.isnan(y))]
-    if not pairs or sum(y for _, y in pairs) <= 0:
+               "0.75-0.95 CONFIRMED; 0.65-0.75 or 0.95-1.0 (Ant still behind, near the paper's "
+               "ratio) PARTLY; else NOT CONFIRMED.")
+    trip = [(n, d.m1("easy", "ant", n), d.m1("easy", "directed", n)) for n in d.sizes]
+    trip = [(n, x, y) for n, x, y in trip if not (math.isnan(x) or math.isnan(y))]
+    if not trip or sum(y for _, _, y in trip) <= 0:
         cl.numbers = "no Directed deliveries on easy to compare with"
         return cl
-    ratio = sum(x for x, _ in pairs) / sum(y for _, y in pairs)
-    per = [f"{n}: {_pct(x / y) if y > 0 else 'n/a'}" for n, (x, y) in zip(d.sizes, pairs)]
+    ratio = sum(x for _, x, _ in trip) / sum(y for _, _, y in trip)
+    per = [f"{n}: {_pct(x / y) if y > 0 else 'n/a'}" for n, x, y in trip]
     cl.numbers = f"Ant/Directed = {_pct(ratio)} pooled (per group size {', '.join(per)})"
     if 0.75 <= ratio <= 0.95:
         cl.verdict = CONFIRMED
-    elif 0.5 <= ratio < 0.75 or 0.95 < ratio <= 1.0:
+    elif 0.65 <= ratio < 0.75 or 0.95 < ratio <= 1.0:
         cl.verdict = PARTLY
     else:
         cl.verdict = NOT
@@ -183,7 +183,20 @@ def claim_hard_ant_beats_directed(d: Data) -> Claim:
         cells.append(f"{n}: A {_fmt(a)} vs D {_fmt(di)}")
     cl.verdict = _share_verdict(hold, total)
     cl.numbers = f"{hold}/{total} group sizes ({sig} significant): " + "; ".join(cells)
-    if cl.verdict != CONFIRMED and total:
+    same = [n for n in d.sizes
+            if not math.isnan(d.m1("easy", "directed", n, "first_goal_mean_s"))
+            and d.m1("easy", "directed", n, "first_goal_mean_s")
+            == d.m1("hard", "directed", n, "first_goal_mean_s")]
+    if cl.verdict != CONFIRMED and total and same:
+        cl.reason = ("Our hard map's dead end does not catch Directed the way the paper's did: "
+                     f"Directed's mean first-goal time is identical on easy and hard at "
+                     f"{len(same)}/{len(d.sizes)} group sizes, i.e. the greedy route from home "
+                     "passes left of R1 and never meets the closed gap, so the 'significant "
+                     "local minimum' costs Directed only on some later trips. Likeliest cause: "
+                     "map geometry (maps/README.md: R1's west end sits just left of the "
+                     "home-goal diagonal); also Ant's trail through the detour may be too "
+                     "sparse to follow (crumb radius, interval, lifetime).")
+    elif cl.verdict != CONFIRMED and total:
         cl.reason = ("Directed escapes our hard map's dead end (the closed R1-R2 corner) faster "
                      "than the paper's did: Frustration's 3 s RandomWalk plus SteerToAvoid slide "
                      "along the hook, so the local minimum costs less than ~50% of routes; or "
@@ -334,8 +347,12 @@ def claim_hard_startup(d: Data) -> Claim:
         return cl
     hold = total = 0
     cells = []
-    lo, hi = d.sizes[0], d.sizes[-1]
     for c in ("ant", "directed"):
+        ns = [n for n in d.sizes if not math.isnan(d.m1("easy", c, n, "first_goal_mean_s"))
+              and not math.isnan(d.m1("hard", c, n, "first_goal_mean_s"))]
+        if len(ns) < 2:
+            continue
+        lo, hi = ns[0], ns[-1]
         el, hl = d.m1("easy", c, lo, "first_goal_mean_s"), d.m1("hard", c, lo, "first_goal_mean_s")
         eh, hh = d.m1("easy", c, hi, "first_goal_mean_s"), d.m1("hard", c, hi, "first_goal_mean_s")
         if not (math.isnan(el) or math.isnan(hl)):
@@ -366,14 +383,13 @@ def claim_noise_80(d: Data) -> Claim:
     ratios = {}
     cells = []
     for w in d.worlds:
-        z = [d.m2(w, n, 0.0) for n in d.sizes]
-        e = [d.m2(w, n, 8.0) for n in d.sizes]
-        pairs = [(a, b) for a, b in zip(z, e) if not (math.isnan(a) or math.isnan(b))]
-        if not pairs or sum(a for a, _ in pairs) <= 0:
+        trip = [(n, d.m2(w, n, 0.0), d.m2(w, n, 8.0)) for n in d.sizes]
+        trip = [(n, a, b) for n, a, b in trip if not (math.isnan(a) or math.isnan(b))]
+        if not trip or sum(a for _, a, _ in trip) <= 0:
             continue
-        r = sum(b for _, b in pairs) / sum(a for a, _ in pairs)
+        r = sum(b for _, _, b in trip) / sum(a for _, a, _ in trip)
         ratios[w] = r
-        per = ", ".join(f"{n}: {_fmt(a)} → {_fmt(b)}" for n, (a, b) in zip(d.sizes, pairs))
+        per = ", ".join(f"{n}: {_fmt(a)} → {_fmt(b)}" for n, a, b in trip)
         cells.append(f"{w}: {_pct(r)} ({per})")
     if not ratios:
         return cl
@@ -437,12 +453,17 @@ def claim_random_walk(d: Data) -> Claim:
     if d.s2.empty:
         return cl
     res = {}
-    lo, hi = d.sizes[0], d.sizes[-1]
+    have = [n for n in d.sizes
+            if any(not math.isnan(d.m2(w, n, v, "random_walk_mean")) for w in d.worlds
+                   for v in d.noises)]
+    if not have:
+        return cl
+    lo, hi = have[0], have[-1]
     h = t = 0
     for w in d.worlds:
         for v in d.noises:
             a, b = d.m2(w, lo, v, "random_walk_mean"), d.m2(w, hi, v, "random_walk_mean")
-            if len(d.sizes) > 1 and not (math.isnan(a) or math.isnan(b)):
+            if lo != hi and not (math.isnan(a) or math.isnan(b)):
                 t += 1
                 h += b > a
     res["robots"] = (h, t)
@@ -511,8 +532,8 @@ def claim_significance(d: Data) -> Claim:
                 ours, theirs = c.ttest.p < 0.05, paper[n][i] < 0.05
                 agree += ours == theirs
                 if ours != theirs:
-                    diffs.append(f"{w}/{n}/{pair[0][:3]}-{pair[1][:3]} p={c.ttest.p:.3f} "
-                                 f"(paper {'< 0.001' if paper[n][i] < 0.001 else paper[n][i]})")
+                    diffs.append(f"{w}/{n}/{pair[0][:3]}-{pair[1][:3]} p {format_p(c.ttest.p)} "
+                                 f"(paper {format_p(paper[n][i])})")
     if total == 0:
         return cl
     share = agree / total

@@ -5,6 +5,7 @@ import argparse
 import datetime as dt
 import json
 import os
+import signal
 import sys
 import time
 
@@ -125,6 +126,14 @@ def main(argv=None) -> int:
         print(f"reproduce: {len(tasks)} trials in the plan ({'quick' if spec.quick else 'full'}), "
               f"backend {a.backend}, jobs {a.jobs}, out {out_dir}", file=sys.stderr)
         started = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S")
+
+        def _on_term(signo, frame):  # SIGTERM/SIGHUP: stop like Ctrl-C (workers, trials, record)
+            raise KeyboardInterrupt
+
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, _on_term)
+        if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:  # started in the background by sh
+            signal.signal(signal.SIGINT, signal.default_int_handler)
         try:
             sweep = run_sweep(tasks, results_path, out_dir, cmd, backend=a.backend, jobs=a.jobs,
                               address=a.address, binary_hash=bhash,
@@ -132,7 +141,14 @@ def main(argv=None) -> int:
         except BackendUnavailable as e:
             print(f"reproduce: {e}", file=sys.stderr)
             return 2
-        record_invocation(out_dir, {"started": started, "argv": argv, "ran": sweep.ran,
+        bhash_after = fingerprint(cmd)
+        if bhash_after != bhash:
+            print(f"reproduce: WARNING the trial binaries changed during the sweep (sha256 "
+                  f"{bhash} -> {bhash_after}): someone rebuilt them. Rows are labelled with the "
+                  "hash at the start; for clean numbers rerun into a fresh --out.",
+                  file=sys.stderr)
+        record_invocation(out_dir, {"started": started, "binary_hash": bhash,
+                                    "binary_hash_after": bhash_after, "argv": argv, "ran": sweep.ran,
                                     "ok": sweep.ok, "failed": sweep.failed,
                                     "skipped": sweep.skipped, "sweep_wall_s": sweep.wall_s,
                                     "trials_per_s": sweep.trials_per_s, "jobs": a.jobs,

@@ -97,7 +97,7 @@ def figure3(df, worlds, out_root, fdir) -> dict:
         shutil.copyfile(src, os.path.join(fdir, f"fig3_{w}_final.png"))
         ax.imshow(mpimg.imread(src))
         ax.set_title(f"{w}: Ant, {int(row['robots'])} robots, seed {int(row['seed'])}, "
-                     f"{int(row['deliveries'])} deliveries", fontsize=9)
+                     f"deliveries: {int(row['deliveries'])}", fontsize=9)
         chosen[w] = {"trial_dir": row["trial_dir"], "robots": int(row["robots"]),
                      "seed": int(row["seed"]), "deliveries": int(row["deliveries"])}
     fig.suptitle("Figure 3: typical Ant trials at the end of the window (light dashes: crumbs)")
@@ -149,12 +149,19 @@ def figure5(df, worlds, fdir) -> dict:
         ax.set_xticks(sorted(d["robots"].dropna().unique()))
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("time for the first robot to reach the goal, s")
-    axes[0].legend()
+    axes[0].legend(loc="upper right")
     fig.suptitle("Figure 5: start-up time vs group size (trials that reached the goal)")
     return {"paths": _save(fig, fdir, "fig5_first_goal")}
 
 
 # ---------------------------------------------------------------- Figures 6 and 7
+
+def _legend_below(fig, ax):
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="upper center", ncol=len(handles), frameon=False,
+                   bbox_to_anchor=(0.5, -0.01))
+
 
 def _by_noise(ax, d, column, sizes, colors, offset=True, ls="-", label_sizes=True, err=True):
     noises = sorted(d["noise_variance"].dropna().unique())
@@ -185,7 +192,7 @@ def figure6(df, worlds, fdir) -> dict:
         _by_noise(ax, d[d["world"] == w], "deliveries", sizes, colors)
         ax.set_title(w)
     axes[0].set_ylabel("units delivered in the window (mean ± sd)")
-    axes[0].legend()
+    _legend_below(fig, axes[0])
     fig.suptitle("Figure 6: Ant's success vs localization noise and group size")
     return {"paths": _save(fig, fdir, "fig6_noise_deliveries")}
 
@@ -213,7 +220,7 @@ def figure7(df, worlds, fdir) -> dict:
         ymax = max(a.get_ylim()[1] for a in axes[r])
         for a in axes[r]:
             a.set_ylim(0, min(1.05, max(ymax, 0.05)))
-    axes[0][0].legend(fontsize=8)
+    _legend_below(fig, axes[0][0])
     fig.suptitle("Figure 7: time in RandomWalk vs localization noise and group size (Ant)")
     return {"paths": _save(fig, fdir, "fig7_random_walk"), "split": bool(split)}
 
@@ -243,6 +250,18 @@ def direction_field(crumbs: np.ndarray, extent, spacing: float = 1.0, radius: fl
     return P[keep, 0], P[keep, 1], np.cos(ang), np.sin(ang), count[keep]
 
 
+def _free_at(wd, X, Y):
+    """True where the map pixel under (X, Y) is free (white)."""
+    img = wd["image"]
+    grey = img if img.ndim == 2 else img[..., :3].mean(axis=2)
+    x0, _, _, y1 = wd["extent"]
+    res = wd["resolution"]
+    col = np.clip(((X - x0) / res).astype(int), 0, grey.shape[1] - 1)
+    row = np.clip(((y1 - Y) / res).astype(int), 0, grey.shape[0] - 1)  # image top = +y
+    g = grey[row, col]
+    return g > (0.5 if g.dtype.kind == "f" else 127)
+
+
 def _crumbs_of(out_root, trial_dir):
     p = os.path.join(out_root, trial_dir, "crumbs.json")
     if not os.path.exists(p):
@@ -259,7 +278,8 @@ def figure8(df, worlds, out_root, fdir, chosen3: dict, radius=2.0, spacing=1.0,
             repo_root=REPO_ROOT) -> dict:
     """From the Figure-3 trial's crumbs.json (crumbs alive at the end), else the Ant trial of the
     world with the most crumbs alive at the end."""
-    fig, axes = plt.subplots(1, len(worlds), figsize=(5.8 * len(worlds), 5.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(worlds), figsize=(6.2 * len(worlds), 5.8), squeeze=False,
+                             layout="constrained")
     info = {}
     for ax, w in zip(axes[0], worlds):
         wd = load_world(w, repo_root)
@@ -289,6 +309,9 @@ def figure8(df, worlds, out_root, fdir, chosen3: dict, radius=2.0, spacing=1.0,
             ax.set_axis_off()
             continue
         X, Y, U, V, cnt = direction_field(crumbs, wd["extent"], spacing, radius)
+        if len(X):  # no arrows on obstacles: keep the grid points on free pixels
+            free = _free_at(wd, X, Y)
+            X, Y, U, V, cnt = X[free], Y[free], U[free], V[free], cnt[free]
         if len(X):
             q = ax.quiver(X, Y, U, V, np.log1p(cnt), cmap="autumn", angles="xy", scale_units="xy",
                           scale=1.0 / (0.8 * spacing), width=0.004, pivot="middle")

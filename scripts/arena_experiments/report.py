@@ -108,6 +108,12 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
     L.append(f"- code: git {m['git']['commit'][:12]}{' (with uncommitted changes)' if m['git']['dirty'] else ''}; "
              f"trial binary sha256 {', '.join(info['binary_hashes']) or '-'}"
              + (" — **rows from more than one build are mixed**" if len(info["binary_hashes"]) > 1 else ""))
+    changed = [r for r in runs if r.get("binary_hash_after") and
+               r.get("binary_hash_after") != r.get("binary_hash")]
+    if changed:
+        L.append(f"- **WARNING: the trial binaries were rebuilt during {len(changed)} "
+                 "invocation(s)** (build hash at start and end differ): some rows may come from "
+                 "a build other than their label says; rerun into a fresh --out for clean numbers")
     if info["bad_lines"]:
         L.append(f"- {info['bad_lines']} unparseable line(s) in results.jsonl were skipped "
                  "(a writer killed mid-line); those trials were rerun")
@@ -158,7 +164,7 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
     if f3:
         L.append("Figure 3 trials (deliveries nearest the median of noiseless Ant at the largest "
                  "group size): " + "; ".join(
-                     f"{w}: `{v['trial_dir']}` ({v['deliveries']} deliveries)" for w, v in f3.items()) + "\n")
+                     f"{w}: `{v['trial_dir']}` (deliveries: {v['deliveries']})" for w, v in f3.items()) + "\n")
     f8 = figures.get("fig8", {}).get("info", {})
     if f8:
         parts = []

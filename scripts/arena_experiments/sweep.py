@@ -15,6 +15,9 @@ from .backends import make_backend
 from .plan import Task
 
 
+MAX_FAILURES_SHOWN = 10
+
+
 @dataclass
 class SweepStats:
     planned: int = 0
@@ -74,7 +77,11 @@ def run_sweep(tasks: list[Task], results_path: str, out_root: str, cmd: list[str
                 stats.failed += 1
                 stats.failures.append({"trial": Task.from_dict(row).label(),
                                        "error": row.get("error", "")[-500:]})
-                bar.write(f"FAILED {Task.from_dict(row).label()}: {row.get('error', '')[-300:]}")
+                if stats.failed <= MAX_FAILURES_SHOWN:
+                    bar.write(f"FAILED {Task.from_dict(row).label()}: "
+                              f"{row.get('error', '')[-300:]}")
+                if stats.failed == MAX_FAILURES_SHOWN:
+                    bar.write(f"(further failures are counted, not shown: see {results_path})")
             bar.set_postfix(failed=stats.failed, refresh=False)
             bar.update(1)
     except KeyboardInterrupt:

@@ -30,17 +30,24 @@ def resolve_trial_cmd(cli_value: str | None) -> list[str]:
 
 
 def fingerprint(cmd: list[str]) -> str:
-    """sha256 (first 16 hex) of the trial executable, so rows from different builds can be told
-    apart; for an interpreter command, of the script."""
+    """sha256 (first 16 hex) of what a trial executes, so rows from different builds can be told
+    apart: arena-trial together with the arena-server and arena-controller beside it (it runs
+    them); for an interpreter command (python3 script.py), the script."""
     target = cmd[-1] if len(cmd) > 1 and os.path.isfile(cmd[-1]) else cmd[0]
+    files = [target]
+    if os.path.basename(target) == "arena-trial":
+        d = os.path.dirname(os.path.abspath(target))
+        files += [os.path.join(d, n) for n in ("arena-server", "arena-controller")
+                  if os.path.exists(os.path.join(d, n))]
+    h = hashlib.sha256()
     try:
-        h = hashlib.sha256()
-        with open(target, "rb") as f:
-            for chunk in iter(lambda: f.read(1 << 20), b""):
-                h.update(chunk)
-        return h.hexdigest()[:16]
+        for path in files:
+            with open(path, "rb") as f:
+                for chunk in iter(lambda: f.read(1 << 20), b""):
+                    h.update(chunk)
     except OSError:
         return "unknown"
+    return h.hexdigest()[:16]
 
 
 def world_path(world: str, repo_root: str = REPO_ROOT) -> str:

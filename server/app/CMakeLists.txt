@@ -22,3 +22,9 @@ target_include_directories(arena_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(arena-trial arena_trial.cpp)
 target_link_libraries(arena-trial PRIVATE arena::launch CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(ARENA_BUILD_BENCH)
+  add_executable(arena-net-bench arena_net_bench.cpp)
+  target_link_libraries(arena-net-bench PRIVATE arena::launch arena::client arena::core CLI11::CLI11
+                        nlohmann_json::nlohmann_json)
+endif()

@@ -3,6 +3,7 @@
 // on worlds like the easy map scaled to keep the density of 20 robots in 33.33 m square.
 // Scenario "paper": the sensors the paper's controllers use (pose, compass, speeds, sonar,
 // regions, landmarks); "table1": all of Table 1 including the 361-beam laser.
+// Scenario "physics" (no sensors) isolates the Box2D share.
 // With --accuracy it prints what fewer physics substeps cost in accuracy instead.
 #include <CLI/CLI.hpp>
 
@@ -42,16 +43,19 @@ double TicksPerSecond(arena::World& world, double min_wall_s, int min_ticks) {
 }
 
 // one robot driving a fixed arc in open space for 10 s: endpoint error against the exact
-// circle, and the deepest penetration of a robot driven head-on into a wall
-void Accuracy(int substeps) {
+// circle; the deepest penetration of a robot driven head-on into a wall; and whether two
+// robots driven head-on at each other at `speed` pass through one another
+void Accuracy(int substeps, double speed) {
   using namespace arena;
   WorldDef def;
   def.grid.width = def.grid.height = 100;
   def.grid.resolution_m = 0.2;
   def.grid.cells.assign(100 * 100, 0);
   for (int y = 0; y < 100; ++y) def.grid.cells[y * 100 + 90] = 1;  // a wall at x = 18 m
-  def.robots.count = 2;
-  def.robots.poses = {Eigen::Vector3d(6, 10, 0), Eigen::Vector3d(14, 16, 0)};
+  def.robots.count = 4;
+  def.robots.poses = {Eigen::Vector3d(6, 10, 0), Eigen::Vector3d(14, 16, 0), Eigen::Vector3d(2, 4, 0),
+                      Eigen::Vector3d(8, 4, M_PI)};
+  def.robots.max_speed_mps = speed;
   def.physics.substeps = substeps;
   World world(def, 1);
   const double v = 1.0, w = 0.5;
@@ -59,13 +63,17 @@ void Accuracy(int substeps) {
   for (int t = 0; t < 100; ++t) {
     world.SetDemand(0, v, w);
     world.SetDemand(1, def.robots.max_speed_mps, 0.0);
+    world.SetDemand(2, speed, 0.0);
+    world.SetDemand(3, speed, 0.0);
     world.Step();
     penetration = std::max(penetration, world.robot(1).position_m.x() + 0.3 - 18.0);
   }
   const double T = world.time_s();
   const Vec2 exact(6 + v / w * std::sin(w * T), 10 + v / w * (1 - std::cos(w * T)));
-  std::cout << "accuracy," << substeps << "," << (world.robot(0).position_m - exact).norm() << ","
-            << std::max(0.0, penetration) << "\n";
+  const double resting = std::max(0.0, world.robot(1).position_m.x() + 0.3 - 18.0);
+  const bool tunnelled = world.robot(2).position_m.x() > world.robot(3).position_m.x();
+  std::cout << "accuracy," << speed << "," << substeps << "," << (world.robot(0).position_m - exact).norm() << ","
+            << std::max(0.0, penetration) << "," << resting << "," << tunnelled << "\n";
 }
 
 }  // namespace
@@ -82,14 +90,15 @@ int main(int argc, char** argv) {
   app.add_option("--resolution", resolution, "metres per pixel of the base bitmap");
   app.add_option("--robots", robots, "robot counts")->delimiter(',');
   app.add_option("--scenarios", scenarios, "paper and/or table1")->delimiter(',');
-  app.add_option("--substeps", substeps, "physics substeps per tick");
+  app.add_option("--substeps", substeps, "physics substeps per tick (0: auto)");
   app.add_option("--min-seconds", min_wall_s, "minimum wall time per case");
   app.add_flag("--accuracy", accuracy, "print accuracy versus substeps instead");
   CLI11_PARSE(app, argc, argv);
 
   if (accuracy) {
-    std::cout << "scenario,substeps,arc_endpoint_error_m,wall_penetration_m\n";
-    for (int s : {1, 2, 4, 10, 50}) Accuracy(s);
+    std::cout << "scenario,max_speed_mps,substeps,arc_endpoint_error_m,wall_penetration_max_m,wall_penetration_resting_m,head_on_tunnelled\n";
+    for (double speed : {1.6, 4.0})
+      for (int s : {1, 2, 4, 10, 50}) Accuracy(s, speed);
     return 0;
   }
   arena::BitmapDef bitmap;
@@ -103,9 +112,10 @@ int main(int argc, char** argv) {
       arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
       def.physics.substeps = substeps;
       def.robots.sensors.laser = scenario == "table1";
+      if (scenario == "physics") def.robots.sensors = {false, false, false, false, false, false, false};
       arena::World world(def, 42);
       const double tps = TicksPerSecond(world, min_wall_s, 20);
-      std::cout << scenario << "," << n << "," << substeps << "," << tps << "," << tps * def.physics.tick_s
+      std::cout << scenario << "," << n << "," << world.substeps() << "," << tps << "," << tps * def.physics.tick_s
                 << std::endl;
     }
   return 0;

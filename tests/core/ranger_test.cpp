@@ -170,3 +170,34 @@ TEST(Ranger, RobotsAreSeenExactly) {
 
 }  // namespace
 }  // namespace arena
+
+namespace arena {
+namespace {
+
+TEST(Ranger, FanSweepEqualsBeamByBeamCasting) {
+  // the laser's fan sweep must give what tracing each beam gives, walls and grid edge alike
+  const OccupancyGrid boulders = GridFromAscii(kBoulders, 0.25, Vec2(-3.0, 1.0));
+  OccupancyGrid open;
+  open.width = open.height = 300;
+  open.resolution_m = 0.1;
+  open.cells.assign(300 * 300, 0);
+  Rng rng(21);
+  for (int k = 0; k < 400; ++k) open.cells[size_t(rng.Uniform(0, 300)) * 300 + size_t(rng.Uniform(0, 300))] = 1;
+  for (const OccupancyGrid* g : std::vector<const OccupancyGrid*>{&boulders, &open}) {
+    Ranger ranger(*g, 0.3);
+    const Rect b = g->Bounds();
+    for (int i = 0; i < 300; ++i) {
+      const Vec2 o(rng.Uniform(b.min_m.x(), b.max_m.x()), rng.Uniform(b.min_m.y(), b.max_m.y()));
+      const double heading = rng.Uniform(-M_PI, M_PI);
+      std::vector<float> fan(361);
+      ranger.CastFan(o, heading, -M_PI / 2, M_PI / 360, 361, 8.0, fan.data());
+      for (int k = 0; k < 361; ++k) {
+        const double beam = ranger.CastGrid(o, Heading(heading - M_PI / 2 + k * M_PI / 360), 8.0);
+        ASSERT_NEAR(fan[k], beam, 1e-5) << "beam " << k << " from " << o.transpose() << " heading " << heading;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace arena

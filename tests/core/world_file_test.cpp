@@ -77,7 +77,7 @@ TEST(WorldFile, ErrorsNameTheKey) {
   EXPECT_NE(ErrorOf("robots: {count: 1}\n").find("missing key 'map'"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "robots: {count: many}\n").find("robots.count"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "robots: {count: 1, start_zone: nowhere}\n").find("nowhere"), std::string::npos);
-  EXPECT_NE(ErrorOf(map + "physics: {substeps: 0}\n").find("physics.substeps"), std::string::npos);
+  EXPECT_NE(ErrorOf(map + "physics: {substeps: -1}\n").find("physics.substeps"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "noise: {position_variance_m2: -1}\n").find("position_variance_m2"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "robots: {count: 0, sensors: [sonar, radar]}\n").find("radar"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "zones: [{name: a, min_m: [0, 0], max_m: [9, 9]}]\nrobots: {count: 0}\n").find("outside the map"),

@@ -234,8 +234,8 @@ TEST_F(ServerTest, LockstepBrokenControllersStopAndTheRunGoesOn) {
 }
 
 TEST_F(ServerTest, AClientThatStopsReadingLosesOnlyItsOwnStaleMessages) {
-  // 8 laser-carrying robots on a connection that never reads, 1 on one that does, at 5x
-  auto server = Start(9, {"--mode", "realtime", "--speedup", "5", "--time-limit", "20"},
+  // 8 laser-carrying robots on a connection that never reads, 1 on one that does, at 10x
+  auto server = Start(9, {"--mode", "realtime", "--speedup", "10", "--time-limit", "60"},
                       "[position, compass, odometry, sonar, laser, regions, landmarks]");
   RawPeer lazy(server.port(), 4096);
   lazy.NextOf("hello");
@@ -246,7 +246,7 @@ TEST_F(ServerTest, AClientThatStopsReadingLosesOnlyItsOwnStaleMessages) {
   int got = 0;
   while (Clock::now() - start < std::chrono::seconds(3))
     if (reader.NextSensor(1.0)) ++got;
-  EXPECT_GT(got, int(0.9 * 3 * 50)) << "the reader keeps its 50 messages per second";
+  EXPECT_GT(got, int(0.9 * 3 * 100)) << "the reader keeps its 100 messages per second";
   server.process().Signal(SIGTERM);
   ASSERT_EQ(server.Wait(10), 0);
   const json m = Metrics();

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     while (!g_stop) {
       auto sensor = link.NextSensor(1.0);
       if (!sensor) {
-        if (link.end()) break;
+        if (link.end() || link.closed()) break;
         continue;  // timeout: check for a signal, wait again
       }
       auto it = brains.find(sensor->robot);

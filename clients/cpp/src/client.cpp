@@ -99,6 +99,10 @@ std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
       if (event->kind == protocol::FramerEvent::Kind::kLineTooLong)
         throw ClientError(ErrorCode::kLineTooLong, "the server sent an over-long line");
       auto decoded = protocol::DecodeServer(event->line);
+      if (!decoded && decoded.error().code == ErrorCode::kUnknownType) {
+        ++unknown_messages_;  // a newer MINOR version may add message types: skip them
+        continue;
+      }
       if (!decoded) throw ClientError(decoded.error().code, "bad message from the server: " + decoded.error().message);
       return std::move(decoded).value();
     }

@@ -78,7 +78,8 @@ bool CrumbChannel::Wait(double timeout_s) {
 }
 
 void CrumbInbox::Absorb() {
-  for (auto& d : channel_.Drain()) held_.emplace(protocol::IdOf(d), std::move(d));
+  for (auto& d : channel_.Drain())
+    if (!applied_.count(protocol::IdOf(d))) held_.emplace(protocol::IdOf(d), std::move(d));
 }
 
 std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor& sensor) {
@@ -92,8 +93,11 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
     held_.clear();
     return last_;
   }
-  // lockstep: exactly the announced datagrams, in the announced order
-  const auto& due = sensor.crumbs_due ? *sensor.crumbs_due : std::vector<protocol::DatagramId>{};
+  // lockstep: exactly the announced datagrams, in the announced order, each once
+  std::vector<protocol::DatagramId> due;
+  if (sensor.crumbs_due)
+    for (const auto& id : *sensor.crumbs_due)
+      if (applied_.insert(id).second) due.push_back(id);
   auto missing = [&] {
     std::vector<protocol::DatagramId> ids;
     for (const auto& id : due)
@@ -121,6 +125,8 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
     last_.push_back(std::move(it->second));
     held_.erase(it);
   }
+  // datagrams that can no longer be announced (already applied) are not kept
+  for (auto it = held_.begin(); it != held_.end();) it = applied_.count(it->first) ? held_.erase(it) : std::next(it);
   return last_;
 }
 

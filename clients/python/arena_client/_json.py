@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from typing import Any, Iterable, List, Optional, Sequence
+from typing import Any, List, Optional, Sequence
 
 from .errors import DecodeError, ErrorCode
 
@@ -371,11 +371,6 @@ def read_datagram_id(value: Any, path: str) -> tuple:
     if len(pair) != 2:
         fail(ErrorCode.BAD_FIELD, path, f"expected [sender, seq], got {len(pair)} elements")
     return (read_robot_id(pair[0], f"{path}[0]"), read_int(pair[1], f"{path}[1]", 0, UINT32_MAX))
-
-
-def check_finite(values: Iterable[float]) -> bool:
-    """True when every value is a finite number."""
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
 
 
 __all__: Sequence[str] = ["parse", "dumps", "format_double", "format_string", "decode_utf8", "MAX_DEPTH"]

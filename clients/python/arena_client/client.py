@@ -19,7 +19,7 @@ import socket
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Deque, Dict, Iterable, List, Mapping, Optional, Sequence
+from typing import Deque, Iterable, List, Mapping, Optional, Sequence
 
 from . import codec
 from .errors import ClientError, DecodeError, ErrorCode

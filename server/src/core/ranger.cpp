@@ -2,10 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace arena {
 
 namespace {
+
+// atan2 to within 0.0015 rad, several times cheaper than std::atan2: the fan sweep only
+// needs which beams a cell may cover, and widens the range by kFastAtan2Error
+constexpr double kFastAtan2Error = 0.002;
+double FastAtan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double a = std::min(ax, ay) / std::max(std::max(ax, ay), 1e-300);
+  // atan(a) on [0, 1] (Rajan et al. 2006: max error 0.0015 rad)
+  double r = std::numbers::pi / 4 * a + a * (1 - a) * (0.2447 + 0.0663 * a);
+  if (ay > ax) r = std::numbers::pi / 2 - r;
+  if (x < 0) r = std::numbers::pi - r;
+  return y < 0 ? -r : r;
+}
+
 // jump through open space from this encoded clearance on (tuned by /tmp-free micro-benchmark:
 // below it a plain grid step is cheaper than a jump)
 constexpr uint8_t kJumpFrom = 5;
@@ -21,6 +36,29 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
     for (int x = 0; x < grid.width; ++x)
       if (!grid.Occupied(x, y))
         padded_[size_t(y + 1) * stride_ + x + 1] = uint8_t(std::min(255, clearance[size_t(y) * grid.width + x] + 1));
+  // boundary cells, counting-sorted into buckets (the ring outside the grid included)
+  ebw_ = std::max(1, int(std::ceil(grid.width_m() / edge_bucket_m_)) + 2);
+  ebh_ = std::max(1, int(std::ceil(grid.height_m() / edge_bucket_m_)) + 2);
+  std::vector<std::pair<int, std::array<int32_t, 2>>> edges;
+  for (int y = -1; y <= grid.height; ++y)
+    for (int x = -1; x <= grid.width; ++x) {
+      if (!grid.Occupied(x, y)) continue;
+      const bool edge = (grid.InBounds(x - 1, y) && !grid.Occupied(x - 1, y)) ||
+                        (grid.InBounds(x + 1, y) && !grid.Occupied(x + 1, y)) ||
+                        (grid.InBounds(x, y - 1) && !grid.Occupied(x, y - 1)) ||
+                        (grid.InBounds(x, y + 1) && !grid.Occupied(x, y + 1));
+      if (!edge) continue;
+      const int bx = std::clamp(int(std::floor(x * grid.resolution_m / edge_bucket_m_)) + 1, 0, ebw_ - 1);
+      const int by = std::clamp(int(std::floor(y * grid.resolution_m / edge_bucket_m_)) + 1, 0, ebh_ - 1);
+      edges.push_back({by * ebw_ + bx, {x, y}});
+    }
+  edge_start_.assign(size_t(ebw_) * ebh_ + 1, 0);
+  for (const auto& e : edges) ++edge_start_[e.first + 1];
+  for (size_t b = 1; b < edge_start_.size(); ++b) edge_start_[b] += edge_start_[b - 1];
+  edge_cells_.resize(edges.size());
+  std::vector<int> fill(edge_start_.begin(), edge_start_.end() - 1);
+  for (const auto& e : edges) edge_cells_[fill[e.first]++] = e.second;
+
   bw_ = std::max(1, int(std::ceil(grid.width_m() / bucket_m_)));
   bh_ = std::max(1, int(std::ceil(grid.height_m() / bucket_m_)));
 }
@@ -69,6 +107,91 @@ double Ranger::CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const
       if (t >= tmax) return max_m;
       if (*cell == 0) return t * res;
       if (*cell >= kJumpFrom) break;
+    }
+  }
+}
+
+void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count,
+                     double max_m, float* out) const {
+  std::fill(out, out + count, float(max_m));
+  if (grid_.OccupiedAt(origin)) {
+    std::fill(out, out + count, 0.0f);
+    return;
+  }
+  // per beam: its direction and inverse, for the slab test against axis-aligned cells; the
+  // fan's unit vectors are computed once and rotated by the heading
+  thread_local std::vector<std::array<double, 4>> beams;
+  thread_local std::vector<Vec2> fan_dirs;
+  thread_local std::array<double, 3> fan_key = {0, 0, -1};
+  if (fan_key != std::array<double, 3>{first_rad, step_rad, double(count)}) {
+    fan_dirs.resize(size_t(count));
+    for (int b = 0; b < count; ++b) fan_dirs[b] = Heading(first_rad + b * step_rad);
+    fan_key = {first_rad, step_rad, double(count)};
+  }
+  beams.resize(size_t(count));
+  const double ch = std::cos(heading_rad), sh = std::sin(heading_rad);
+  for (int b = 0; b < count; ++b) {
+    const double dx = ch * fan_dirs[b].x() - sh * fan_dirs[b].y(), dy = sh * fan_dirs[b].x() + ch * fan_dirs[b].y();
+    beams[b] = {dx, dy, 1.0 / dx, 1.0 / dy};
+  }
+  const double res = grid_.resolution_m;
+  const double circum = res * std::numbers::sqrt2 / 2;
+  const double reach = max_m + 2 * circum;
+  const double pi = std::numbers::pi;
+  // buckets ring by ring outward from the origin's, so near walls shorten the beams early
+  // and far cells behind them cost one comparison per beam
+  const int obx = int(std::floor((origin.x() - grid_.origin_m.x()) / edge_bucket_m_)) + 1;
+  const int oby = int(std::floor((origin.y() - grid_.origin_m.y()) / edge_bucket_m_)) + 1;
+  const int rings = int(std::ceil(reach / edge_bucket_m_));
+  auto visit = [&](int bx, int by) {
+    if (bx < 0 || by < 0 || bx >= ebw_ || by >= ebh_) return;
+    const size_t bucket = size_t(by) * ebw_ + bx;
+    for (int k = edge_start_[bucket]; k < edge_start_[bucket + 1]; ++k) {
+      const double x0 = grid_.origin_m.x() + res * edge_cells_[k][0] - origin.x();
+      const double y0 = grid_.origin_m.y() + res * edge_cells_[k][1] - origin.y();
+      const double cx = x0 + 0.5 * res, cy = y0 + 0.5 * res;
+      const double d2 = cx * cx + cy * cy;
+      if (d2 > reach * reach) continue;
+      const double d = std::sqrt(d2);
+      const double nearest = d - circum;
+      // beams within the cell's angular extent (its circumcircle seen from the origin)
+      int lo = 0, hi = count - 1;
+      if (d > 2 * circum) {
+        double centre = FastAtan2(cy, cx) - heading_rad - first_rad;
+        while (centre > pi) centre -= 2 * pi;
+        while (centre <= -pi) centre += 2 * pi;
+        const double half = circum / (d - circum) + kFastAtan2Error;  // >= asin(circum / d)
+        if (centre - half >= -pi && centre + half <= pi) {  // else it wraps round: test the whole fan
+          lo = std::max(0, int(std::ceil((centre - half) / step_rad)));
+          hi = std::min(count - 1, int(std::floor((centre + half) / step_rad)));
+        }
+      }
+      const double x1 = x0 + res, y1 = y0 + res;
+      for (int b = lo; b <= hi; ++b) {
+        if (out[b] <= nearest) continue;  // something nearer already blocks this beam
+        const auto& [dx, dy, ix, iy] = beams[b];
+        // slab test of the ray (origin, dir) against [x0, x1] x [y0, y1]
+        double ta = x0 * ix, tb = x1 * ix;
+        if (ta > tb) std::swap(ta, tb);
+        double tc = y0 * iy, td = y1 * iy;
+        if (tc > td) std::swap(tc, td);
+        const double enter = std::max(ta, tc), leave = std::min(tb, td);
+        if (enter <= leave && leave >= 0 && enter < out[b]) out[b] = float(std::max(0.0, enter));  // NaN fails
+      }
+    }
+  };
+  for (int ring = 0; ring <= rings; ++ring) {
+    if (ring == 0) {
+      visit(obx, oby);
+      continue;
+    }
+    for (int i = -ring; i <= ring; ++i) {
+      visit(obx + i, oby - ring);
+      visit(obx + i, oby + ring);
+    }
+    for (int i = -ring + 1; i <= ring - 1; ++i) {
+      visit(obx - ring, oby + i);
+      visit(obx + ring, oby + i);
     }
   }
 }

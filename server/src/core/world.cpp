@@ -31,6 +31,7 @@ struct Fnv {
 
 World::World(WorldDef def, uint64_t seed) : def_(std::move(def)) {
   ValidateWorld(def_);
+  substeps_ = EffectiveSubsteps(def_.physics, def_.robots.max_speed_mps);
   home_ = def_.ZoneIndex(def_.home_zone);
   goal_ = def_.ZoneIndex(def_.goal_zone);
   ranger_ = std::make_unique<Ranger>(def_.grid, 0.5 * def_.robots.footprint_m);
@@ -156,9 +157,9 @@ void World::SetBroken(int robot) {
 
 void World::Step() {
   const PhysicsDef& p = def_.physics;
-  const float dt = float(p.tick_s / p.substeps);
+  const float dt = float(p.tick_s / substeps_);
   // velocity follows the demand at every substep
-  for (int s = 0; s < p.substeps; ++s) {
+  for (int s = 0; s < substeps_; ++s) {
     for (size_t i = 0; i < robots_.size(); ++i) {
       const RobotState& r = robots_[i];
       b2Body* body = bodies_[i];
@@ -248,8 +249,14 @@ void World::UpdateSensors() {
     if (s.laser_fresh) {
       ranger_->Nearby(r.position_m, kLaserMax_m, int(i), nearby_);
       s.laser_m.resize(kLaserBeams);
-      for (int b = 0; b < kLaserBeams; ++b)
-        s.laser_m[b] = float(range(r.position_m, c, sn, kLaserDirs[b], kLaserMax_m));
+      ranger_->CastFan(r.position_m, r.angle_rad, -std::numbers::pi / 2, std::numbers::pi / 360, kLaserBeams,
+                       kLaserMax_m, s.laser_m.data());
+      if (!nearby_.empty())
+        for (int b = 0; b < kLaserBeams; ++b) {
+          const Vec2& local = kLaserDirs[b];
+          const Vec2 dir(c * local.x() - sn * local.y(), sn * local.x() + c * local.y());
+          s.laser_m[b] = std::min(s.laser_m[b], float(ranger_->CastTargets(r.position_m, dir, nearby_, s.laser_m[b])));
+        }
     }
     s.regions_fresh = carry.regions && slow_due;
     if (s.regions_fresh)

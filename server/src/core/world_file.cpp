@@ -1,6 +1,8 @@
 // The world file (YAML): every key documented in README.md, an unknown key is an error.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -9,6 +11,11 @@
 #include "arena/core/world_def.h"
 
 namespace arena {
+
+int EffectiveSubsteps(const PhysicsDef& physics, double max_speed_mps) {
+  if (physics.substeps > 0) return physics.substeps;
+  return std::max(1, int(std::ceil(max_speed_mps * physics.tick_s / physics.max_step_m - 1e-9)));
+}
 
 int WorldDef::ZoneIndex(const std::string& name) const {
   for (size_t i = 0; i < zones.size(); ++i)
@@ -192,10 +199,11 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
   }
   if (top.Has("physics")) {
     const Section p(top.Node("physics"), "physics", source,
-                    {"tick_s", "substeps", "velocity_iterations", "position_iterations", "friction"});
+                    {"tick_s", "substeps", "max_step_m", "velocity_iterations", "position_iterations", "friction"});
     PhysicsDef& pd = def.physics;
     pd.tick_s = p.Number("tick_s", pd.tick_s, 1e-3, 10.0);
-    pd.substeps = int(p.Number("substeps", pd.substeps, 1, 1000));
+    pd.substeps = int(p.Number("substeps", pd.substeps, 0, 1000));
+    pd.max_step_m = p.Number("max_step_m", pd.max_step_m, 1e-3, 10.0);
     pd.velocity_iterations = int(p.Number("velocity_iterations", pd.velocity_iterations, 1, 100));
     pd.position_iterations = int(p.Number("position_iterations", pd.position_iterations, 0, 100));
     pd.friction = p.Number("friction", pd.friction, 0.0, 10.0);

@@ -182,6 +182,7 @@ struct Server::Impl : SessionHost {
   }
 
   void StepAndPublish() {
+    const auto work_start = Clock::now();
     world.Step();
     if (hooks.on_tick) hooks.on_tick(world, LiveCrumbs());
     // end conditions
@@ -193,6 +194,7 @@ struct Server::Impl : SessionHost {
     if (opt.goal_window_s >= 0 && task.first_goal_s && world.time_s() >= *task.first_goal_s + opt.goal_window_s - 1e-9)
       return End("goal_window");
     Publish();
+    tick_work_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - work_start).count());
   }
 
   void PrintProgress() {
@@ -428,11 +430,16 @@ struct Server::Impl : SessionHost {
     pending[d.robot] = {true, d.speed_mps, d.turn_rate_radps};
     if (d.crumbs)
       for (auto& datagram : *d.crumbs) {
-        if (datagram.run != run_id || datagram.sender != d.robot) {
+        // each id is announced once, and an id means one datagram: the first version kept
+        const auto id = protocol::IdOf(datagram);
+        const auto stored = store.find(id);
+        if (datagram.run != run_id || datagram.sender != d.robot || announced.count(id) ||
+            (stored != store.end() && !(stored->second == datagram))) {
           ++crumb_stats.rejected_copies;
           continue;
         }
-        due_next.push_back(protocol::IdOf(datagram));
+        announced.insert(id);
+        due_next.push_back(id);
         StoreDatagram(std::move(datagram));
       }
     awaiting[d.robot] = 0;
@@ -580,13 +587,14 @@ struct Server::Impl : SessionHost {
     sessions_json["errors_sent"] = errors + closed_stats.errors_sent;
     sessions_json["rate_limited"] = limited + closed_stats.rate_limited;
     m["sessions"] = sessions_json;
-    if (!lateness_ms.empty()) {
-      std::vector<double> l = lateness_ms;
+    auto percentiles = [](std::vector<double> l) {
       std::sort(l.begin(), l.end());
       auto pct = [&](double p) { return l[std::min(l.size() - 1, size_t(p * (l.size() - 1) + 0.5))]; };
-      m["tick_lateness_ms"] = {{"p50", pct(0.5)}, {"p90", pct(0.9)}, {"p99", pct(0.99)}, {"max", l.back()},
-                               {"ticks", l.size()}};
-    }
+      return json{{"p50", pct(0.5)}, {"p90", pct(0.9)}, {"p99", pct(0.99)}, {"max", l.back()}, {"ticks", l.size()}};
+    };
+    // realtime: how late each tick started; both modes: how long stepping and publishing took
+    if (!lateness_ms.empty()) m["tick_lateness_ms"] = percentiles(lateness_ms);
+    if (!tick_work_ms.empty()) m["tick_work_ms"] = percentiles(tick_work_ms);
     std::ofstream out(opt.metrics_path);
     out << m.dump(2) << "\n";
     if (!out) spdlog::error("cannot write metrics to {}", opt.metrics_path);
@@ -613,7 +621,7 @@ struct Server::Impl : SessionHost {
   bool started = false, ended = false;
   std::string end_reason;
   Clock::time_point wall_start, run_start, wall_end, next_tick_at;
-  std::vector<double> lateness_ms;
+  std::vector<double> lateness_ms, tick_work_ms;
   std::optional<int> deliveries_at_first_goal;
   // lockstep
   struct Pending {
@@ -624,6 +632,7 @@ struct Server::Impl : SessionHost {
   int awaiting_count = 0;
   std::vector<Pending> pending;
   std::vector<protocol::DatagramId> due_now, due_next;
+  std::set<protocol::DatagramId> announced;
   // crumbs
   std::map<protocol::DatagramId, protocol::CrumbDatagram> store;
   struct Drawn {

@@ -27,8 +27,7 @@ void Session::Start(std::string greeting) {
       std::chrono::duration<double>(limits_.join_timeout_s)));
   join_timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
     if (!ec && !self->joined_ && !self->closed_)
-      self->SendError(ErrorCode::kNotJoined, "no join within " + std::to_string(self->limits_.join_timeout_s) + " s",
-                      true);
+      self->SendError(ErrorCode::kNotJoined, fmt::format("no join within {:g} s", self->limits_.join_timeout_s), true);
   });
   Read();
 }
@@ -96,7 +95,7 @@ void Session::HandleBytes(std::string_view bytes) {
 void Session::Send(std::string line, bool droppable) {
   if (closed_ || close_after_write_) return;
   // a slow reader loses its oldest sensor messages first, never anyone else's time
-  if (queue_.size() >= limits_.max_queued_messages) {
+  if (queue_.size() >= limits_.max_queued_messages * std::max<size_t>(1, robots_.size())) {
     for (auto it = queue_.begin(); it != queue_.end(); ++it)
       if (it->droppable) {
         queued_bytes_ -= it->bytes.size();

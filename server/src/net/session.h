@@ -27,7 +27,7 @@ class SessionHost {
 };
 
 struct SessionLimits {
-  size_t max_queued_messages = 64;            ///< beyond this the oldest sensor messages are dropped
+  size_t max_queued_messages = 64;            ///< per robot: beyond this the oldest sensor messages are dropped
   size_t max_unsent_bytes = size_t(4) << 20;  ///< beyond this the session is closed
   double rate_per_robot_hz = 100.0;           ///< sustained client messages per robot per simulated second
   double burst_per_robot = 200.0;             ///< token-bucket depth per robot

@@ -65,6 +65,7 @@ class ControllerStats:
     no_crumb_ticks: int = 0  # ... because no crumb was near (Ant)
     crumbs_dropped: int = 0
     announcements: int = 0  # private lists broadcast
+    crumbs_announced: int = 0  # crumbs in them
     crumbs_received: int = 0
 
 
@@ -114,10 +115,12 @@ class Controller:
             self.global_crumbs.expire(s.time_s)
             x = s.position_m[0] if s.position_m is not None else 0.0
             y = s.position_m[1] if s.position_m is not None else 0.0
-            # crumb dropping at regular intervals; crumbs always point goal-ward, so those dropped while carrying
-            # a unit home are stored reversed (followers reverse them again when loaded)
+            # crumb dropping at regular intervals; crumbs always point goal-ward, so those dropped on the way home
+            # are stored reversed (followers reverse them again when loaded).  The trip a crumb belongs to is the
+            # one that ends on this tick when the loaded flag flips.
+            homeward = self.was_loaded if self.was_loaded is not None else s.loaded
             if self.last_drop_s is None or s.time_s - self.last_drop_s >= self.p.ant.crumb_interval_s - 1e-9:
-                h = wrap(heading + math.pi) if s.loaded else heading
+                h = wrap(heading + math.pi) if homeward else heading
                 self.private.append(Crumb(x, y, h, s.time_s))
                 self.last_drop_s = s.time_s
                 self.stats.crumbs_dropped += 1
@@ -126,6 +129,7 @@ class Controller:
                 out.announce = self.private
                 self.private = []
                 self.stats.announcements += 1
+                self.stats.crumbs_announced += len(out.announce)
         self.was_loaded = s.loaded
 
         # which behaviour has control
@@ -167,6 +171,7 @@ class Controller:
                 "random_walk_no_crumbs_fraction": st.no_crumb_ticks / ticks,
                 "crumbs_dropped": float(st.crumbs_dropped),
                 "announcements": float(st.announcements),
+                "crumbs_announced": float(st.crumbs_announced),
                 "crumbs_received": float(st.crumbs_received),
                 "global_crumbs": float(len(self.global_crumbs))}
 

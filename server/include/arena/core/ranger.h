@@ -2,6 +2,7 @@
 // Range sensing: rays traced through the occupancy grid, skipping open space with a
 // clearance field (never past an occupied cell), and exact ray/square tests against robots
 // found through a bucket grid.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -24,6 +25,13 @@ class Ranger {
   /// Distance from `origin` along unit `dir` to the first occupied cell, capped at max_m.
   double CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const;
 
+  /// A fan of `count` beams from `origin`, beam b at heading + first_rad + b * step_rad,
+  /// each the distance to the first occupied cell capped at max_m, written to out[0..count).
+  /// Exact like CastGrid, but by sweeping the obstacle boundary cells within range once for
+  /// the whole fan instead of tracing each beam: for the 361-beam laser several times faster.
+  void CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,
+               float* out) const;
+
   /// Rebuilds the robot buckets from the current robot squares (once per sensing pass).
   void SetTargets(std::span<const RangeTarget> targets);
 
@@ -41,6 +49,12 @@ class Ranger {
   size_t stride_;                // padded row length
   std::vector<uint8_t> padded_;  // clearance in cells (0 = occupied), one-cell ring of zeros
   double half_side_m_;
+  // occupied cells with a free 4-neighbour (and the ring just outside the grid): the only
+  // cells a ray from free space can enter first; bucketed by edge_bucket_m_ squares
+  double edge_bucket_m_ = 1.0;
+  int ebw_ = 0, ebh_ = 0;
+  std::vector<int> edge_start_;
+  std::vector<std::array<int32_t, 2>> edge_cells_;  // cell coordinates
   // robot buckets in counting-sort layout: bucket b holds order_[start_[b] .. start_[b+1])
   double bucket_m_ = 2.0;
   int bw_ = 0, bh_ = 0;

@@ -65,6 +65,8 @@ class World {
   int64_t tick() const { return tick_; }
   double time_s() const { return tick_ * def_.physics.tick_s; }
   int robot_count() const { return int(robots_.size()); }
+  /// Box2D steps per tick (the world file's count, or the automatic one).
+  int substeps() const { return substeps_; }
   const RobotState& robot(int i) const { return robots_[i]; }
   const SensorReading& reading(int i) const { return robots_[i].reading; }
   const TaskStats& task() const { return task_; }
@@ -94,6 +96,7 @@ class World {
   std::vector<int> nearby_;
   int home_ = -1, goal_ = -1;
   int64_t tick_ = 0;
+  int substeps_ = 1;
   TaskStats task_;
 };
 

@@ -58,11 +58,17 @@ struct RobotsDef {
 /// Fixed-step physics settings: the first lever on speed versus accuracy.
 struct PhysicsDef {
   double tick_s = 0.1;          ///< one sensor/demand tick: the paper's 10 Hz
-  int substeps = 2;             ///< Box2D steps per tick (each tick_s / substeps long)
+  /// Box2D steps per tick (each tick_s / substeps long); 0 = auto: the fewest that keep a
+  /// robot at top speed within max_step_m per step.
+  int substeps = 0;
+  double max_step_m = 0.2;      ///< auto substeps: farthest a robot may travel in one step, metres
   int velocity_iterations = 4;  ///< Box2D velocity solver iterations per step
   int position_iterations = 2;  ///< Box2D position solver iterations per step
   double friction = 0.8;        ///< robot-wall and robot-robot Coulomb friction
 };
+
+/// The substep count a world runs with (resolves "auto").
+int EffectiveSubsteps(const PhysicsDef& physics, double max_speed_mps);
 
 struct WorldDef {
   std::string source;            ///< where it came from (a file path, or "inline"), for messages

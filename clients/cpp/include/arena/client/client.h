@@ -69,6 +69,10 @@ class Client {
 
   /// Non-fatal errors the server sent, oldest first.
   const std::vector<protocol::Error>& errors() const { return errors_; }
+  /// True once the server has closed the connection.
+  bool closed() const { return fd_ < 0 && framer_.pending() == 0 && backlog_.empty(); }
+  /// Server messages of types this build does not know (a newer MINOR version), skipped.
+  uint64_t unknown_messages() const { return unknown_messages_; }
   /// Why the run ended, once it has.
   const std::optional<protocol::End>& end() const { return end_; }
 
@@ -88,6 +92,7 @@ class Client {
   std::vector<protocol::Error> errors_;
   std::optional<protocol::End> end_;
   std::string out_;
+  uint64_t unknown_messages_ = 0;
 };
 
 /// Where to find a server: "HOST:PORT", or the first line arena-server prints.

@@ -4,6 +4,7 @@
 // its order, fetching what UDP lost).
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,7 @@ class CrumbInbox {
   CrumbChannel& channel_;
   Client& client_;
   std::map<protocol::DatagramId, protocol::CrumbDatagram> held_;
+  std::set<protocol::DatagramId> applied_;  // lockstep: each datagram is applied once
   int64_t last_tick_ = -1;
   std::vector<protocol::CrumbDatagram> last_;
 };

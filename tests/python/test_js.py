@@ -1,0 +1,43 @@
+"""The Node.js controller (clients/js/controller.js) against a real arena-server: it joins, moves its robot,
+answers every lockstep tick (nobody is broken) and exits 0 on end."""
+from __future__ import annotations
+
+import subprocess
+
+import arena_run as R
+
+
+def test_js_controller_joins_and_moves(server_bin, node_bin, tmp_path):
+    server = R.start_server("--time-limit", "15", robots=2, metrics=tmp_path / "m.json")
+    try:
+        procs = [subprocess.Popen([node_bin, str(R.ROOT / "clients" / "js" / "controller.js"), "--server",
+                                   server.address, "--name", f"js-{i}"], stderr=subprocess.PIPE, text=True)
+                 for i in range(2)]
+        statuses = [p.wait(60) for p in procs]
+        errors = [p.stderr.read() for p in procs]
+        assert server.wait(30) == 0
+    finally:
+        server.stop()
+    assert statuses == [0, 0], errors
+    m = server.metrics()
+    assert m["end_reason"] == "time_limit" and m["ticks"] == 150
+    assert m["broken_robots"] == 0  # every tick answered within the deadline
+    robots = m["per_robot"]
+    assert sorted(r["controller"] for r in robots) == ["js-0", "js-1"]
+    assert all(r["odometer_m"] > 5.0 for r in robots), [r["odometer_m"] for r in robots]
+
+
+def test_js_controller_gives_up_on_a_refused_join(server_bin, node_bin):
+    server = R.start_server(robots=1)
+    try:
+        first = subprocess.Popen([node_bin, str(R.ROOT / "clients" / "js" / "controller.js"), "--server",
+                                  server.address])
+        import time
+        time.sleep(0.5)
+        second = subprocess.run([node_bin, str(R.ROOT / "clients" / "js" / "controller.js"), "--server",
+                                 server.address, "--count", "1"], capture_output=True, text=True, timeout=20)
+        assert second.returncode == 1 and "robot_taken" in second.stderr
+        first.terminate()
+        first.wait(10)
+    finally:
+        server.stop()
