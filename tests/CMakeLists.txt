@@ -8,3 +8,19 @@ if(NOT ARENA_PROTOCOL_ONLY)
   add_subdirectory(net)
   add_subdirectory(integration)
 endif()
+
+# The Python suites run as ctest cases too, so one command (ctest) runs every test: the
+# Python client package and conformance, the mixed-language trial, the Node.js controller,
+# and the experiment scripts. They use the venv that scripts/setup makes.
+set(ARENA_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+function(arena_pytest name)
+  add_test(NAME ${name} COMMAND ${ARENA_PYTHON} -m pytest -q -p no:cacheprovider ${ARGN}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS python RUN_SERIAL TRUE TIMEOUT 900)
+endfunction()
+if(NOT ARENA_PROTOCOL_ONLY)
+  arena_pytest(python.client_package tests/python --ignore=tests/python/test_trial.py --ignore=tests/python/test_js.py)
+  arena_pytest(python.mixed_language_trial tests/python/test_trial.py)
+  arena_pytest(js.controller tests/python/test_js.py)
+  arena_pytest(experiments.scripts scripts/tests)
+endif()

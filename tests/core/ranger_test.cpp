@@ -14,26 +14,20 @@ class Oracle : public b2RayCastCallback {
   explicit Oracle(const OccupancyGrid& g) : world_(b2Vec2(0, 0)) {
     b2BodyDef bd;
     ground_ = world_.CreateBody(&bd);
-    for (const CellRect& r : MergeOccupiedCells(g)) {
-      const Vec2 lo = g.origin_m + g.resolution_m * Vec2(r.x0, r.y0);
-      const Vec2 hi = g.origin_m + g.resolution_m * Vec2(r.x1, r.y1);
-      b2PolygonShape box;
-      box.SetAsBox(float(0.5 * (hi.x() - lo.x())), float(0.5 * (hi.y() - lo.y())),
-                   b2Vec2(float(0.5 * (lo.x() + hi.x())), float(0.5 * (lo.y() + hi.y()))), 0);
-      ground_->CreateFixture(&box, 0);
-    }
+    auto box = [&](const Vec2& lo, const Vec2& hi) {
+      b2PolygonShape shape;
+      shape.SetAsBox(float(0.5 * (hi.x() - lo.x())), float(0.5 * (hi.y() - lo.y())),
+                     b2Vec2(float(0.5 * (lo.x() + hi.x())), float(0.5 * (lo.y() + hi.y()))), 0);
+      ground_->CreateFixture(&shape, 0);
+    };
+    for (const CellRect& r : MergeOccupiedCells(g))
+      box(g.origin_m + g.resolution_m * Vec2(r.x0, r.y0), g.origin_m + g.resolution_m * Vec2(r.x1, r.y1));
     // the outside of the grid is occupied: a frame of boxes round it
     const Rect b = g.Bounds();
-    auto frame = [&](Vec2 lo, Vec2 hi) {
-      b2PolygonShape box;
-      box.SetAsBox(float(0.5 * (hi.x() - lo.x())), float(0.5 * (hi.y() - lo.y())),
-                   b2Vec2(float(0.5 * (lo.x() + hi.x())), float(0.5 * (lo.y() + hi.y()))), 0);
-      ground_->CreateFixture(&box, 0);
-    };
-    frame(b.min_m - Vec2(1, 1), {b.max_m.x() + 1, b.min_m.y()});
-    frame({b.min_m.x() - 1, b.max_m.y()}, b.max_m + Vec2(1, 1));
-    frame({b.min_m.x() - 1, b.min_m.y()}, {b.min_m.x(), b.max_m.y()});
-    frame({b.max_m.x(), b.min_m.y()}, {b.max_m.x() + 1, b.max_m.y()});
+    box(b.min_m - Vec2(1, 1), {b.max_m.x() + 1, b.min_m.y()});
+    box({b.min_m.x() - 1, b.max_m.y()}, b.max_m + Vec2(1, 1));
+    box({b.min_m.x() - 1, b.min_m.y()}, {b.min_m.x(), b.max_m.y()});
+    box({b.max_m.x(), b.min_m.y()}, {b.max_m.x() + 1, b.max_m.y()});
   }
   void AddRobot(const Vec2& c, double angle, double half) {
     b2BodyDef bd;
