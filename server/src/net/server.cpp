@@ -83,6 +83,7 @@ struct Server::Impl : SessionHost {
     crumb_socket.set_option(udp::socket::reuse_address(true));
     crumb_socket.set_option(asio::socket_base::broadcast(true));
     crumb_socket.bind(udp::endpoint(asio::ip::address_v4::any(), opt.crumb_port));
+    crumb_port = crumb_socket.local_endpoint().port();
   }
 
   // --- the run ------------------------------------------------------------------------
@@ -335,7 +336,7 @@ struct Server::Impl : SessionHost {
     h.robots = world.robot_count();
     for (int i = 0; i < world.robot_count() && h.free_robots.size() < kMaxFreeListed; ++i)
       if (owner[i] < 0 && !world.robot(i).broken) h.free_robots.push_back(i);
-    h.crumb_port = udp_port();
+    h.crumb_port = crumb_port;
     h.crumb_address = opt.crumb_address;
     h.run = run_id;
     return protocol::Encode(protocol::ServerMessage(h));
@@ -648,19 +649,17 @@ struct Server::Impl : SessionHost {
   std::array<char, 65536> udp_buffer;
   protocol::Sensor sensor_scratch;
 
-  uint16_t udp_port() const { return crumb_port_cached ? crumb_port_cached : crumb_socket.local_endpoint().port(); }
-  uint16_t crumb_port_cached = 0;
+  uint16_t crumb_port = 0;  // the bound UDP port (kept: the socket closes at the end)
 };
 
 Server::Server(WorldDef world, ServerOptions options, ServerHooks hooks)
     : impl_(std::make_unique<Impl>(std::move(world), std::move(options), std::move(hooks))) {
-  impl_->crumb_port_cached = impl_->crumb_socket.local_endpoint().port();
 }
 
 Server::~Server() = default;
 
 uint16_t Server::tcp_port() const { return impl_->acceptor.local_endpoint().port(); }
-uint16_t Server::udp_port() const { return impl_->crumb_port_cached; }
+uint16_t Server::udp_port() const { return impl_->crumb_port; }
 const std::string& Server::run_id() const { return impl_->run_id; }
 
 std::string Server::Run() {
