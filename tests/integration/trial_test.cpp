@@ -24,7 +24,8 @@ class TrialTest : public ::testing::Test {
 
 TEST_F(TrialTest, AShortTrialWritesMetricsAndAPicture) {
   const fs::path out = dir_.path() / "directed";
-  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--seed", "2", "--window", "20"}, out), 0);
+  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--seed", "2", "--window", "20",
+                   "--video"}, out), 0);
   const json m = ReadJson(out / "metrics.json");
   EXPECT_EQ(m["controller"], "directed");
   EXPECT_EQ(m["robots"], 3);
@@ -43,6 +44,7 @@ TEST_F(TrialTest, AShortTrialWritesMetricsAndAPicture) {
   }
   EXPECT_TRUE(m.contains("random_walk_fraction"));
   EXPECT_GT(fs::file_size(out / "final.png"), 1000u);
+  EXPECT_GT(fs::file_size(out / "run.avi"), 10000u) << "the server's --video";
 }
 
 TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
