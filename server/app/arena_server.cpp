@@ -74,7 +74,8 @@ int main(int argc, char** argv) {
                               screenshot);
       };
 #else
-    if (!video.empty() || !screenshot.empty()) throw std::runtime_error("this build has no renderer (OpenCV)");
+    if (!video.empty() || !screenshot.empty())
+      spdlog::warn("this build has no renderer (built without OpenCV): --screenshot and --video are ignored");
 #endif
     arena::net::Server server(std::move(def), opt, hooks);
     std::cout << "arena-server listening tcp=" << opt.host << ":" << server.tcp_port() << " udp=" << server.udp_port()

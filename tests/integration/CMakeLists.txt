@@ -1,2 +1,5 @@
 arena_test(trial_test SOURCES trial_test.cpp LIBS arena::launch nlohmann_json::nlohmann_json LABELS integration)
 target_include_directories(trial_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+if(ARENA_WITH_RENDER)
+  target_compile_definitions(trial_test PRIVATE ARENA_HAVE_RENDER)
+endif()

@@ -43,8 +43,10 @@ TEST_F(TrialTest, AShortTrialWritesMetricsAndAPicture) {
     EXPECT_GT(r["report"]["ticks"].get<double>(), 100);
   }
   EXPECT_TRUE(m.contains("random_walk_fraction"));
+#ifdef ARENA_HAVE_RENDER
   EXPECT_GT(fs::file_size(out / "final.png"), 1000u);
   EXPECT_GT(fs::file_size(out / "run.avi"), 10000u) << "the server's --video";
+#endif
 }
 
 TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
