@@ -71,7 +71,7 @@ double Ranger::CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const
   const double dx = dir.x(), dy = dir.y();
   const double tmax = max_m / res;
   int cx = int(std::floor(start.x())), cy = int(std::floor(start.y()));
-  if (grid_.Occupied(cx, cy)) return 0.0;
+  if (!grid_.InBounds(cx, cy) || padded_[size_t(cy + 1) * stride_ + cx + 1] == 0) return 0.0;
   const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
   const ptrdiff_t step_x = sx, step_y = sy * ptrdiff_t(stride_);
   const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;  // +-inf for an axis-parallel ray
