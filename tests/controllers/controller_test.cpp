@@ -105,3 +105,20 @@ TEST(Directed, FrustrationLatchesRandomWalkWhenStuck) {
 
 }  // namespace
 }  // namespace arena::controllers
+
+namespace arena::controllers {
+namespace {
+
+TEST(Ant, AnnouncesAtMostTheNewestCrumbsOfALongTrip) {
+  ControllerParams p;
+  p.ant.max_announced = 50;
+  Controller c(Kind::kAnt, p, 1);
+  for (int t = 0; t < 1000; ++t) c.Step(Reading(t, 0.01 * t, 0, 0.0, false), {});  // 100 s: 200 crumbs
+  const auto out = c.Step(Reading(1000, 10.0, 0, 0.0, true), {});
+  ASSERT_EQ(out.announce.size(), 50u);
+  EXPECT_DOUBLE_EQ(out.announce.back().time_s, 100.0) << "the newest are kept";
+  EXPECT_DOUBLE_EQ(out.announce.front().time_s, 75.5);
+}
+
+}  // namespace
+}  // namespace arena::controllers

@@ -321,3 +321,47 @@ TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
 
 }  // namespace
 }  // namespace arena::testing
+
+namespace arena::testing {
+namespace {
+
+TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
+  // three robots announce 30 full datagrams each in one tick; a fourth controller hears no UDP
+  // at all and must fetch all 90, more than one 64 KB reply holds
+  auto server = Start(4, {"--time-limit", "1"});
+  std::vector<std::thread> senders;
+  for (int robot = 0; robot < 3; ++robot)
+    senders.emplace_back([&, robot] {
+      client::Client c({"127.0.0.1", server.port(), "sender", {robot}, 1});
+      client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run);
+      client::CrumbInbox inbox(channel, c);
+      std::vector<protocol::Crumb> crumbs;
+      for (int i = 0; i < 600; ++i) crumbs.push_back({robot + i * 0.0123456789, 1.0 / (i + 1), 0.5, i * 0.1});
+      while (auto s = c.NextSensor(5.0)) {
+        inbox.Collect(*s);
+        std::vector<protocol::CrumbDatagram> sent;
+        if (s->tick == 3) sent = channel.Broadcast(robot, crumbs);
+        c.SendDemand(robot, s->tick, 0, 0, sent);
+      }
+    });
+  client::Client deaf({"127.0.0.1", server.port(), "deaf", {3}, 1});
+  client::CrumbChannel elsewhere(0, "127.255.255.255", deaf.hello().run);  // another port: hears nothing
+  client::CrumbInbox inbox(elsewhere, deaf);
+  size_t datagrams = 0;
+  while (auto s = deaf.NextSensor(5.0)) {
+    if (s->tick == 4) {
+      ASSERT_TRUE(s->crumbs_due);
+      EXPECT_GT(s->crumbs_due->size(), 60u);
+    }
+    datagrams += inbox.Collect(*s).size();
+    deaf.SendDemand(3, s->tick, 0, 0);
+  }
+  for (auto& t : senders) t.join();
+  EXPECT_GT(datagrams, 60u);
+  EXPECT_EQ(elsewhere.stats().fetched, datagrams) << "every one fetched over TCP";
+  server.Wait(5);
+  EXPECT_GT(Metrics()["crumb_channel"]["fetches"].get<int>(), 1) << "more than one reply was needed";
+}
+
+}  // namespace
+}  // namespace arena::testing

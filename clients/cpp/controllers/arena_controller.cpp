@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   app.add_option("--crumb-interval", a.crumb_interval_s, "Ant: seconds between dropped crumbs (ours)")->capture_default_str();
   app.add_option("--crumb-radius", a.radius_m, "Ant: crumbs within this radius count, m (ours)")->capture_default_str();
   app.add_option("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")->capture_default_str();
+  app.add_option("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGTERM, [](int) { g_stop = 1; });
   std::signal(SIGINT, [](int) { g_stop = 1; });

@@ -51,6 +51,8 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
     }
     // on reaching the goal (loaded turns on) or home (loaded turns off): announce and clear
     if (was_loaded_ && *was_loaded_ != s.loaded && !private_.empty()) {
+      if (int(private_.size()) > p_.ant.max_announced)
+        private_.erase(private_.begin(), private_.end() - p_.ant.max_announced);
       out.announce = std::move(private_);
       private_.clear();
       ++stats_.announcements;

@@ -110,15 +110,16 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
     channel_.Wait(0.005);
     Absorb();
   }
-  if (auto lost = missing(); !lost.empty()) {
-    for (auto& d : client_.Fetch(lost)) {
+  // a reply holds what fits in one line: ask again while it brings something
+  for (auto lost = missing(); !lost.empty(); lost = missing()) {
+    auto got = client_.Fetch(lost);
+    if (got.empty()) throw ClientError(std::nullopt, "crumb datagrams announced but neither received nor fetchable");
+    for (auto& d : got) {
       ++channel_.stats().fetched;
       ++channel_.stats().datagrams_received;
       channel_.stats().crumbs_received += d.crumbs.size();
       held_.emplace(protocol::IdOf(d), std::move(d));
     }
-    if (auto still = missing(); !still.empty())
-      throw ClientError(std::nullopt, "crumb datagrams announced but neither received nor fetchable");
   }
   for (const auto& id : due) {
     auto it = held_.find(id);

@@ -179,15 +179,18 @@ class CrumbInbox:
         while missing() and time.monotonic() < give_up:
             self.channel.wait(0.005)
             self._absorb()
+        # a reply holds what fits in one line: ask again while it brings something
         lost = missing()
-        if lost:
-            for d in self.client.fetch(lost):
+        while lost:
+            got = self.client.fetch(lost)
+            if not got:
+                raise ClientError(None, "crumb datagrams announced but neither received nor fetchable")
+            for d in got:
                 self.channel.stats.fetched += 1
                 self.channel.stats.datagrams_received += 1
                 self.channel.stats.crumbs_received += len(d.crumbs)
                 self._held.setdefault(d.id, d)
-            if missing():
-                raise ClientError(None, "crumb datagrams announced but neither received nor fetchable")
+            lost = missing()
         self._last = [self._held.pop(i) for i in due]
         self._applied.update(due)
         return self._last

@@ -451,9 +451,15 @@ struct Server::Impl : SessionHost {
 
   void Handle(Session& s, protocol::Fetch& f) {
     if (!s.joined()) return s.SendError(ErrorCode::kNotJoined, "send join first", false);
+    // as many of the requested datagrams as fit in one line; the client asks again for the rest
     protocol::Datagrams reply;
+    size_t bytes = 64;
     for (const auto& id : f.ids)
-      if (auto it = store.find(id); it != store.end()) reply.items.push_back(it->second);
+      if (auto it = store.find(id); it != store.end()) {
+        bytes += protocol::EncodeDatagram(it->second).size() + 1;
+        if (bytes > protocol::kMaxLineBytes) break;
+        reply.items.push_back(it->second);
+      }
     ++crumb_stats.fetches;
     s.Send(protocol::Encode(protocol::ServerMessage(reply)));
   }

@@ -59,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     opt("--crumb-interval", a.crumb_interval_s, "Ant: seconds between dropped crumbs (ours)")
     opt("--crumb-radius", a.radius_m, "Ant: crumbs within this radius count, m (ours)")
     opt("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")
+    opt("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")
     return ap
 
 
@@ -82,6 +83,7 @@ def params_from_args(args: argparse.Namespace) -> ControllerParams:
     a.crumb_interval_s = args.crumb_interval
     a.radius_m = args.crumb_radius
     a.lifetime_s = args.crumb_lifetime
+    a.max_announced = int(args.max_announced)
     return p
 
 

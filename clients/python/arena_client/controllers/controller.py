@@ -44,6 +44,9 @@ class AntParams:
     crumb_interval_s: float = 0.5  # drop a crumb this often (ours: the paper says "regular intervals")
     radius_m: float = 2.0  # crumbs within this of the position estimate count (ours)
     lifetime_s: float = 20.0  # a crumb lives this long on the global list (the paper's 20 s)
+    # at most this many crumbs, the newest, go out in one announcement (ours: so that the copies a
+    # lockstep demand carries fit in one 64 KB line; 600 crumbs = 300 s of path)
+    max_announced: int = 600
 
 
 @dataclass
@@ -126,7 +129,7 @@ class Controller:
                 self.stats.crumbs_dropped += 1
             # on reaching the goal (loaded turns on) or home (loaded turns off): announce and clear
             if self.was_loaded is not None and self.was_loaded != s.loaded and self.private:
-                out.announce = self.private
+                out.announce = self.private[-self.p.ant.max_announced:] if self.p.ant.max_announced > 0 else []
                 self.private = []
                 self.stats.announcements += 1
                 self.stats.crumbs_announced += len(out.announce)
