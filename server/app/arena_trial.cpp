@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   json commands = json::array();
   try {
     ChildProcess server(server_args, (logs / "server.log").string(), true);
-    LineReader reader{server.stdout_fd()};
+    LineReader reader{server.stdout_fd(), {}};
     std::string address;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (address.empty() && !g_signal) {
