@@ -103,11 +103,6 @@ TEST(Directed, FrustrationLatchesRandomWalkWhenStuck) {
   EXPECT_EQ(c.stats().frustration_ticks, 30) << "3 s of RandomWalk";
 }
 
-}  // namespace
-}  // namespace arena::controllers
-
-namespace arena::controllers {
-namespace {
 
 TEST(Ant, AnnouncesAtMostTheNewestCrumbsOfALongTrip) {
   ControllerParams p;

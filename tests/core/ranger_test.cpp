@@ -72,6 +72,16 @@ constexpr const char* kBoulders =
     "#......................................#\n"
     "########################################\n";
 
+// an open square grid of `side` cells with `count` occupied cells scattered at random
+OccupancyGrid ScatteredCells(int side, double resolution_m, int count, Rng& rng) {
+  OccupancyGrid g;
+  g.width = g.height = side;
+  g.resolution_m = resolution_m;
+  g.cells.assign(size_t(side) * side, 0);
+  for (int k = 0; k < count; ++k) g.cells[size_t(rng.Uniform(0, side)) * side + size_t(rng.Uniform(0, side))] = 1;
+  return g;
+}
+
 TEST(Ranger, WallAtKnownDistance) {
   // a wall occupying x in [5.0, 5.1): a beam from x = 2 reads 3 m straight on, 3/cos(a) at a
   OccupancyGrid g;
@@ -112,12 +122,8 @@ TEST(Ranger, GridCastAgreesWithBox2D) {
 
 TEST(Ranger, LargeOpenMapsSkipButNeverPassWalls) {
   // a big open grid with scattered single cells: the clearance jumps must not skip any
-  OccupancyGrid g;
-  g.width = g.height = 400;
-  g.resolution_m = 0.05;
-  g.cells.assign(400 * 400, 0);
   Rng rng(3);
-  for (int k = 0; k < 300; ++k) g.cells[size_t(rng.Uniform(0, 400)) * 400 + size_t(rng.Uniform(0, 400))] = 1;
+  const OccupancyGrid g = ScatteredCells(400, 0.05, 300, rng);
   Ranger ranger(g, 0.3);
   Oracle oracle(g);
   for (int i = 0; i < 3000; ++i) {
@@ -162,21 +168,12 @@ TEST(Ranger, RobotsAreSeenExactly) {
   EXPECT_NEAR(ranger.CastTargets(Vec2(5, 5), Heading(0), nearby, 5.0), 1.7, 1e-12);
 }
 
-}  // namespace
-}  // namespace arena
-
-namespace arena {
-namespace {
 
 TEST(Ranger, FanSweepEqualsBeamByBeamCasting) {
   // the laser's fan sweep must give what tracing each beam gives, walls and grid edge alike
   const OccupancyGrid boulders = GridFromAscii(kBoulders, 0.25, Vec2(-3.0, 1.0));
-  OccupancyGrid open;
-  open.width = open.height = 300;
-  open.resolution_m = 0.1;
-  open.cells.assign(300 * 300, 0);
   Rng rng(21);
-  for (int k = 0; k < 400; ++k) open.cells[size_t(rng.Uniform(0, 300)) * 300 + size_t(rng.Uniform(0, 300))] = 1;
+  const OccupancyGrid open = ScatteredCells(300, 0.1, 400, rng);
   for (const OccupancyGrid* g : std::vector<const OccupancyGrid*>{&boulders, &open}) {
     Ranger ranger(*g, 0.3);
     const Rect b = g->Bounds();

@@ -319,11 +319,6 @@ TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
   EXPECT_EQ(m["crumb_channel"]["foreign_run_dropped"], 1);
 }
 
-}  // namespace
-}  // namespace arena::testing
-
-namespace arena::testing {
-namespace {
 
 TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
   // three robots announce 30 full datagrams each in one tick; a fourth controller hears no UDP
