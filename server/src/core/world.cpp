@@ -277,16 +277,16 @@ void World::UpdateSensors() {
 void World::UpdateTask() {
   for (size_t i = 0; i < robots_.size(); ++i) {
     RobotState& r = robots_[i];
-    r.in_home = home_ >= 0 && def_.zones[home_].rect.Contains(r.position_m);
-    r.in_goal = goal_ >= 0 && def_.zones[goal_].rect.Contains(r.position_m);
+    const bool in_home = home_ >= 0 && def_.zones[home_].rect.Contains(r.position_m);
+    const bool in_goal = goal_ >= 0 && def_.zones[goal_].rect.Contains(r.position_m);
     // entering the goal unloaded loads a unit; entering home loaded delivers it
-    if (r.in_goal && !r.loaded) {
+    if (in_goal && !r.loaded) {
       r.loaded = true;
       if (!task_.first_goal_s) {
         task_.first_goal_s = time_s();
         task_.first_goal_robot = int(i);
       }
-    } else if (r.in_home && r.loaded) {
+    } else if (in_home && r.loaded) {
       r.loaded = false;
       ++r.deliveries;
       ++task_.deliveries;

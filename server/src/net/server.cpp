@@ -94,7 +94,6 @@ struct Server::Impl : SessionHost {
     signals.async_wait([this](boost::system::error_code ec, int signo) {
       if (!ec) End(signo == SIGINT ? "sigint" : "sigterm");
     });
-    wall_start = Clock::now();
     if (ClaimedCount() >= opt.wait_for) {
       asio::post(io, [this] { StartTicks(); });
     } else {
@@ -627,7 +626,7 @@ struct Server::Impl : SessionHost {
   std::vector<RobotRecord> records;
   bool started = false, ended = false;
   std::string end_reason;
-  Clock::time_point wall_start, run_start, wall_end, next_tick_at;
+  Clock::time_point run_start, wall_end, next_tick_at;
   std::vector<double> lateness_ms, tick_work_ms;
   std::optional<int> deliveries_at_first_goal;
   // lockstep

@@ -28,7 +28,6 @@ struct RobotState {
   bool stalled = false;            ///< touching a wall or robot at the end of the last tick
   bool loaded = false;             ///< carrying a unit from the goal
   bool broken = false;             ///< its controller failed: it stands still
-  bool in_home = false, in_goal = false;
   int deliveries = 0;
   double odometer_m = 0.0;         ///< distance travelled (drives odometric drift)
   Vec2 drift_m = Vec2::Zero();     ///< accumulated odometric drift of the position estimate
