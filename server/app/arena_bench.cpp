@@ -20,7 +20,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double TicksPerSecond(arena::World& world, double min_wall_s, int min_ticks) {
+struct Speed {
+  double ticks_per_s;
+  double physics_ms, sensors_ms;  // per tick, from World::step_times
+};
+
+Speed Measure(arena::World& world, double min_wall_s, int min_ticks) {
   arena::Rng rng(5, 5);
   auto drive = [&] {
     for (int i = 0; i < world.robot_count(); ++i) {
@@ -33,13 +38,15 @@ double TicksPerSecond(arena::World& world, double min_wall_s, int min_ticks) {
   for (int i = 0; i < 5; ++i) drive();  // warm-up
   const auto start = Clock::now();
   int ticks = 0;
-  double elapsed = 0;
+  double elapsed = 0, physics_s = 0, sensors_s = 0;
   while (ticks < min_ticks || elapsed < min_wall_s) {
     drive();
     ++ticks;
+    physics_s += world.step_times().physics_s;
+    sensors_s += world.step_times().sensors_s;
     elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   }
-  return ticks / elapsed;
+  return {ticks / elapsed, 1e3 * physics_s / ticks, 1e3 * sensors_s / ticks};
 }
 
 // one robot driving a fixed arc in open space for 10 s: endpoint error against the exact
@@ -106,7 +113,7 @@ int main(int argc, char** argv) {
   bitmap.resolution_m = resolution;
   bitmap.occupied_thresh = bitmap.free_thresh = 0.5;
   const arena::OccupancyGrid base = arena::LoadBitmap(bitmap);
-  std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor\n";
+  std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick\n";
   for (const std::string& scenario : scenarios)
     for (int n : robots) {
       arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
@@ -114,8 +121,9 @@ int main(int argc, char** argv) {
       def.robots.sensors.laser = scenario == "table1";
       if (scenario == "physics") def.robots.sensors = {false, false, false, false, false, false, false};
       arena::World world(def, 42);
-      const double tps = TicksPerSecond(world, min_wall_s, 20);
-      std::cout << scenario << "," << n << "," << world.substeps() << "," << tps << "," << tps * def.physics.tick_s
+      const Speed speed = Measure(world, min_wall_s, 20);
+      std::cout << scenario << "," << n << "," << world.substeps() << "," << speed.ticks_per_s << ","
+                << speed.ticks_per_s * def.physics.tick_s << "," << speed.physics_ms << "," << speed.sensors_ms
                 << std::endl;
     }
   return 0;

@@ -2,7 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <numbers>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace arena {
 
@@ -21,21 +28,46 @@ double FastAtan2(double y, double x) {
   return y < 0 ? -r : r;
 }
 
-// jump through open space from this encoded clearance on (tuned by /tmp-free micro-benchmark:
-// below it a plain grid step is cheaper than a jump)
-constexpr uint8_t kJumpFrom = 5;
+// jump through open space where the clearance is at least this many cells (measured: below
+// it plain grid steps are cheaper than a jump); the field stores clearance + 1
+constexpr int kMinJump = 4;
+constexpr uint8_t kJumpFrom = kMinJump + 1;
+
+// zeroed memory, aligned to 2 MiB and advised onto transparent huge pages when large
+uint8_t* AllocateField(size_t bytes) {
+  constexpr size_t kHuge = size_t(2) << 20;
+  const bool huge = bytes >= kHuge;
+  const size_t rounded = huge ? (bytes + kHuge - 1) / kHuge * kHuge : bytes;
+  auto* p = static_cast<uint8_t*>(std::aligned_alloc(huge ? kHuge : 64, (rounded + 63) / 64 * 64));
+  if (!p) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (huge) madvise(p, rounded, MADV_HUGEPAGE);  // only advice: failure just means small pages
+#endif
+  std::memset(p, 0, bytes);
+  return p;
+}
 }  // namespace
+
+void Ranger::FreeDeleter::operator()(uint8_t* p) const { std::free(p); }
 
 Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
     : grid_(grid), stride_(size_t(grid.width) + 2), half_side_m_(robot_half_side_m) {
   // 0 for occupied cells, clearance + 1 for free ones, with a ring of zeros (the occupied
   // outside) round the grid
   const std::vector<uint8_t> clearance = ClearanceField(grid);
-  padded_.assign(stride_ * (size_t(grid.height) + 2), 0);
+  padded_.reset(AllocateField(stride_ * (size_t(grid.height) + 2)));
   for (int y = 0; y < grid.height; ++y)
     for (int x = 0; x < grid.width; ++x)
       if (!grid.Occupied(x, y))
         padded_[size_t(y + 1) * stride_ + x + 1] = uint8_t(std::min(255, clearance[size_t(y) * grid.width + x] + 1));
+  // the block level: each block's least clearance (0 where it holds an occupied cell)
+  coarse_stride_ = (stride_ + kBlock - 1) / kBlock;
+  coarse_.assign(coarse_stride_ * ((size_t(grid.height) + 2 + kBlock - 1) / kBlock), 255);
+  for (size_t y = 0; y < size_t(grid.height) + 2; ++y)
+    for (size_t x = 0; x < stride_; ++x) {
+      uint8_t& block = coarse_[(y / kBlock) * coarse_stride_ + x / kBlock];
+      block = std::min<uint8_t>(block, std::max(1, int(padded_[y * stride_ + x])) - 1);
+    }
   // boundary cells, counting-sorted into buckets (the ring outside the grid included)
   ebw_ = std::max(1, int(std::ceil(grid.width_m() / edge_bucket_m_)) + 2);
   ebh_ = std::max(1, int(std::ceil(grid.height_m() / edge_bucket_m_)) + 2);
@@ -64,27 +96,31 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
 }
 
 double Ranger::CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const {
-  // work in cell units: the ray is p(t) = start + t * dir, t in cells; the padded field
-  // has a ring of zero clearance (occupied) round the grid, so no bounds checks are needed
+  // work in padded cell units: the ray is p(t) = start + t * dir, t in cells; the field has
+  // a ring of zero clearance (occupied) round the grid, so no bounds checks are needed
   const double res = grid_.resolution_m;
-  const Vec2 start = (origin - grid_.origin_m) / res;
+  const Vec2 start = (origin - grid_.origin_m) / res + Vec2(1, 1);
   const double dx = dir.x(), dy = dir.y();
   const double tmax = max_m / res;
-  int cx = int(std::floor(start.x())), cy = int(std::floor(start.y()));
-  if (!grid_.InBounds(cx, cy) || padded_[size_t(cy + 1) * stride_ + cx + 1] == 0) return 0.0;
+  if (!(start.x() >= 1 && start.y() >= 1 && start.x() < grid_.width + 1 && start.y() < grid_.height + 1)) return 0.0;
+  int cx = int(start.x()), cy = int(start.y());
+  if (padded_[size_t(cy) * stride_ + cx] == 0) return 0.0;
   const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
   const ptrdiff_t step_x = sx, step_y = sy * ptrdiff_t(stride_);
   const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;  // +-inf for an axis-parallel ray
   const double dtx = std::abs(inv_dx), dty = std::abs(inv_dy);
   double t = 0.0;
   while (true) {
-    const uint8_t* cell = &padded_[size_t(cy + 1) * stride_ + cx + 1];
-    if (*cell >= kJumpFrom) {
-      // every point of this cell is at least *cell - 1 cells from any obstacle: jump that far
-      t += *cell - 1 - 1e-9;
+    // every point of a block (or cell) is at least its clearance from any obstacle: jump
+    // that far; the block level first, as it is small enough to stay in cache
+    const int block = coarse_[size_t(cy / kBlock) * coarse_stride_ + cx / kBlock];
+    const uint8_t* cell = &padded_[size_t(cy) * stride_ + cx];
+    const int jump = block >= kMinJump ? block : *cell - 1;
+    if (jump >= kMinJump) {
+      t += jump - 1e-9;
       if (t >= tmax) return max_m;
-      cx = int(std::floor(start.x() + t * dx));
-      cy = int(std::floor(start.y() + t * dy));
+      cx = int(start.x() + t * dx);
+      cy = int(start.y() + t * dy);
       continue;
     }
     // grid steps (Amanatides and Woo) to whichever cell boundary comes first, until the

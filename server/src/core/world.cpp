@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -26,6 +27,20 @@ struct Fnv {
     for (unsigned char b : bytes) h = (h ^ b) * 1099511628211ull;
   }
 };
+
+// Morton (Z-order) code of a cell: nearby cells get nearby codes
+uint64_t MortonKey(uint32_t x, uint32_t y) {
+  auto spread = [](uint64_t v) {
+    v &= 0xffffffffull;
+    v = (v | (v << 16)) & 0x0000ffff0000ffffull;
+    v = (v | (v << 8)) & 0x00ff00ff00ff00ffull;
+    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0full;
+    v = (v | (v << 2)) & 0x3333333333333333ull;
+    v = (v | (v << 1)) & 0x5555555555555555ull;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1);
+}
 
 }  // namespace
 
@@ -112,7 +127,12 @@ void World::BuildPhysics() {
     wall.shape = &box;
     ground->CreateFixture(&wall);
   };
-  for (const CellRect& r : MergeOccupiedCells(g))
+  // Box2D's broad phase inserts fixtures one by one into its AABB tree: in row order the
+  // tree comes out poor (4x the node perimeter) and every query costs more; in Z-order
+  // it is near what a bulk build gives (bench/README.md)
+  std::vector<CellRect> rects = MergeOccupiedCells(g);
+  std::ranges::sort(rects, {}, [](const CellRect& r) { return MortonKey(uint32_t(r.x0 + r.x1), uint32_t(r.y0 + r.y1)); });
+  for (const CellRect& r : rects)
     add_box(g.origin_m + g.resolution_m * Vec2(r.x0, r.y0), g.origin_m + g.resolution_m * Vec2(r.x1, r.y1));
   const Rect b = g.Bounds();
   const double t = 1.0;
@@ -156,6 +176,8 @@ void World::SetBroken(int robot) {
 }
 
 void World::Step() {
+  using Clock = std::chrono::steady_clock;
+  const auto started = Clock::now();
   const PhysicsDef& p = def_.physics;
   const float dt = float(p.tick_s / substeps_);
   // velocity follows the demand at every substep
@@ -171,6 +193,7 @@ void World::Step() {
     physics_->Step(dt, p.velocity_iterations, p.position_iterations);
   }
   ++tick_;
+  const auto stepped = Clock::now();
   // measured motion over the tick: what the wheel encoders report
   for (size_t i = 0; i < robots_.size(); ++i) {
     RobotState& r = robots_[i];
@@ -196,6 +219,8 @@ void World::Step() {
   }
   UpdateSensors();
   UpdateTask();
+  step_times_ = {std::chrono::duration<double>(stepped - started).count(),
+                 std::chrono::duration<double>(Clock::now() - stepped).count()};
 }
 
 void World::UpdateSensors() {
@@ -224,7 +249,14 @@ void World::UpdateSensors() {
     return std::min(ranger_->CastGrid(p, dir, max_m), ranger_->CastTargets(p, dir, nearby_, max_m));
   };
   const double sigma_p = std::sqrt(def_.noise.position_variance_m2);
-  for (size_t i = 0; i < robots_.size(); ++i) {
+  // each robot's readings depend on its own state and generator only, so any visiting order
+  // gives the same readings; the ranger's bucket order keeps the map it reads in cache
+  visit_order_.resize(robots_.size());
+  if (ranging)
+    std::ranges::copy(ranger_->TargetsInBucketOrder(), visit_order_.begin());
+  else
+    for (size_t i = 0; i < robots_.size(); ++i) visit_order_[i] = int(i);
+  for (const int i : visit_order_) {
     RobotState& r = robots_[i];
     SensorReading& s = r.reading;
     Rng& rng = noise_rng_[i];
@@ -241,13 +273,13 @@ void World::UpdateSensors() {
     }
     const double c = std::cos(r.angle_rad), sn = std::sin(r.angle_rad);
     if (carry.sonar) {
-      ranger_->Nearby(r.position_m, kSonarMax_m, int(i), nearby_);
+      ranger_->Nearby(r.position_m, kSonarMax_m, i, nearby_);
       for (int b = 0; b < kSonarBeams; ++b)
         s.sonar_m[b] = std::clamp(range(r.position_m, c, sn, kSonarDirs[b], kSonarMax_m), kSonarMin_m, kSonarMax_m);
     }
     s.laser_fresh = carry.laser && slow_due;
     if (s.laser_fresh) {
-      ranger_->Nearby(r.position_m, kLaserMax_m, int(i), nearby_);
+      ranger_->Nearby(r.position_m, kLaserMax_m, i, nearby_);
       s.laser_m.resize(kLaserBeams);
       ranger_->CastFan(r.position_m, r.angle_rad, -std::numbers::pi / 2, std::numbers::pi / 360, kLaserBeams,
                        kLaserMax_m, s.laser_m.data());

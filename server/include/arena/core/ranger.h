@@ -4,6 +4,7 @@
 // found through a bucket grid.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -42,12 +43,26 @@ class Ranger {
   double CastTargets(const Vec2& origin, const Vec2& dir, std::span<const int> candidates,
                      double max_m) const;
 
+  /// The targets of the last SetTargets, bucket by bucket (row-major): visiting robots in this
+  /// order keeps the clearance field they read in cache.
+  std::span<const int> TargetsInBucketOrder() const { return order_; }
+
   const OccupancyGrid& grid() const { return grid_; }
 
  private:
   const OccupancyGrid& grid_;
-  size_t stride_;                // padded row length
-  std::vector<uint8_t> padded_;  // clearance in cells (0 = occupied), one-cell ring of zeros
+  struct FreeDeleter {
+    void operator()(uint8_t* p) const;
+  };
+  size_t stride_;  // padded row length
+  // clearance in cells (0 = occupied), one-cell ring of zeros; on huge pages where the OS
+  // offers them (rays read it all over a large map: with 4 KiB pages most reads miss the TLB)
+  std::unique_ptr<uint8_t[], FreeDeleter> padded_;
+  // the least clearance of each kBlock x kBlock block of the padded field: an eighth the
+  // size of the field (a few hundred KiB on a 1,000-robot map), so open-space jumps hit cache
+  static constexpr int kBlock = 4;
+  size_t coarse_stride_ = 0;
+  std::vector<uint8_t> coarse_;
   double half_side_m_;
   // occupied cells with a free 4-neighbour (and the ring just outside the grid): the only
   // cells a ray from free space can enter first; bucketed by edge_bucket_m_ squares

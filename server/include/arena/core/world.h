@@ -42,6 +42,12 @@ struct TaskStats {
   int64_t stalled_robot_ticks = 0;     ///< robot-ticks spent touching something
 };
 
+/// Wall time of the phases of the last tick, for benchmarks and the server's tick statistics.
+struct StepTimes {
+  double physics_s = 0.0;  ///< demands applied and the Box2D substeps
+  double sensors_s = 0.0;  ///< encoders, drift, stall flags, sensor readings, task
+};
+
 class World {
  public:
   /// Builds the world; start poses and all noise come from `seed`. Throws LoadError when
@@ -69,6 +75,7 @@ class World {
   const RobotState& robot(int i) const { return robots_[i]; }
   const SensorReading& reading(int i) const { return robots_[i].reading; }
   const TaskStats& task() const { return task_; }
+  const StepTimes& step_times() const { return step_times_; }
   const WorldDef& def() const { return def_; }
   const Ranger& ranger() const { return *ranger_; }
 
@@ -93,10 +100,12 @@ class World {
   std::vector<Rng> noise_rng_;
   std::vector<RangeTarget> targets_;
   std::vector<int> nearby_;
+  std::vector<int> visit_order_;
   int home_ = -1, goal_ = -1;
   int64_t tick_ = 0;
   int substeps_ = 1;
   TaskStats task_;
+  StepTimes step_times_;
 };
 
 }  // namespace arena
