@@ -190,5 +190,43 @@ TEST(Ranger, FanSweepEqualsBeamByBeamCasting) {
   }
 }
 
+TEST(Ranger, FanSweepSeesRobotsAndAnyFanLikeSingleBeams) {
+  // robots in the fan, and fans other than the laser's (narrow, full circle, wrapping past
+  // +-pi): the culling of whole buckets and robots by angle must not lose a beam
+  Rng rng(33);
+  const OccupancyGrid g = ScatteredCells(300, 0.1, 250, rng);
+  Ranger ranger(g, 0.3);
+  std::vector<RangeTarget> robots;
+  for (int i = 0; i < 60; ++i) {
+    const double a = rng.Uniform(-M_PI, M_PI);
+    robots.push_back({Vec2(rng.Uniform(1.0, 29.0), rng.Uniform(1.0, 29.0)), std::cos(a), std::sin(a)});
+  }
+  ranger.SetTargets(robots);
+  struct Fan {
+    double first, step;
+    int count;
+  };
+  const Fan fans[] = {{-M_PI / 2, M_PI / 360, 361}, {-0.2, 0.01, 41}, {-M_PI, 2 * M_PI / 360, 360}, {2.5, 0.02, 100}};
+  std::vector<int> nearby;
+  int robot_hits = 0;
+  for (int i = 0; i < 400; ++i) {
+    const int self = i % int(robots.size());
+    const Vec2 o = robots[self].center_m;
+    const double heading = rng.Uniform(-M_PI, M_PI);
+    const Fan& f = fans[i % 4];
+    ranger.Nearby(o, 8.0, self, nearby);
+    std::vector<float> fan(size_t(f.count));
+    ranger.CastFan(o, heading, f.first, f.step, f.count, 8.0, fan.data(), nearby);
+    for (int k = 0; k < f.count; ++k) {
+      const Vec2 dir = Heading(heading + f.first + k * f.step);
+      const double wall = ranger.CastGrid(o, dir, 8.0);
+      const double robot = ranger.CastTargets(o, dir, nearby, 8.0);
+      robot_hits += robot < wall;
+      ASSERT_NEAR(fan[k], std::min(wall, robot), 1e-5) << "beam " << k << " of fan " << i % 4 << " from " << o.transpose();
+    }
+  }
+  EXPECT_GT(robot_hits, 500) << "the fans must see robots for this test to mean anything";
+}
+
 }  // namespace
 }  // namespace arena

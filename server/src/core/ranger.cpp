@@ -96,59 +96,72 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
 }
 
 double Ranger::CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const {
-  // work in padded cell units: the ray is p(t) = start + t * dir, t in cells; the field has
+  double range;
+  CastGrid(origin, {&dir, 1}, max_m, {&range, 1});
+  return range;
+}
+
+void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max_m, std::span<double> out) const {
+  // work in padded cell units: ray k is p(t) = start + t * dirs[k], t in cells; the field has
   // a ring of zero clearance (occupied) round the grid, so no bounds checks are needed
   const double res = grid_.resolution_m;
   const Vec2 start = (origin - grid_.origin_m) / res + Vec2(1, 1);
-  const double dx = dir.x(), dy = dir.y();
   const double tmax = max_m / res;
-  if (!(start.x() >= 1 && start.y() >= 1 && start.x() < grid_.width + 1 && start.y() < grid_.height + 1)) return 0.0;
-  int cx = int(start.x()), cy = int(start.y());
-  if (padded_[size_t(cy) * stride_ + cx] == 0) return 0.0;
-  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  const ptrdiff_t step_x = sx, step_y = sy * ptrdiff_t(stride_);
-  const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;  // +-inf for an axis-parallel ray
-  const double dtx = std::abs(inv_dx), dty = std::abs(inv_dy);
-  double t = 0.0;
-  while (true) {
-    // every point of a block (or cell) is at least its clearance from any obstacle: jump
-    // that far; the block level first, as it is small enough to stay in cache
-    const int block = coarse_[size_t(cy / kBlock) * coarse_stride_ + cx / kBlock];
-    const uint8_t* cell = &padded_[size_t(cy) * stride_ + cx];
-    const int jump = block >= kMinJump ? block : *cell - 1;
-    if (jump >= kMinJump) {
-      t += jump - 1e-9;
-      if (t >= tmax) return max_m;
-      cx = int(start.x() + t * dx);
-      cy = int(start.y() + t * dy);
-      continue;
-    }
-    // grid steps (Amanatides and Woo) to whichever cell boundary comes first, until the
-    // ray hits, leaves the range, or reaches open space again
-    const double x = start.x() + t * dx, y = start.y() + t * dy;
-    double tx = dx != 0 ? t + ((sx > 0 ? cx + 1 : cx) - x) * inv_dx : INFINITY;
-    double ty = dy != 0 ? t + ((sy > 0 ? cy + 1 : cy) - y) * inv_dy : INFINITY;
+  if (!(start.x() >= 1 && start.y() >= 1 && start.x() < grid_.width + 1 && start.y() < grid_.height + 1) ||
+      padded_[size_t(start.y()) * stride_ + size_t(start.x())] == 0) {
+    std::fill(out.begin(), out.end(), 0.0);
+    return;
+  }
+  for (size_t k = 0; k < dirs.size(); ++k) {
+    const double dx = dirs[k].x(), dy = dirs[k].y();
+    const ptrdiff_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    const ptrdiff_t step_y = sy * ptrdiff_t(stride_);
+    const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;  // +-inf for an axis-parallel ray
+    const double dtx = std::abs(inv_dx), dty = std::abs(inv_dy);
+    const double next_x = dx > 0 ? 1.0 : 0.0, next_y = dy > 0 ? 1.0 : 0.0;  // boundary ahead, from the cell corner
+    size_t cx = size_t(start.x()), cy = size_t(start.y());
+    double t = 0.0;
+    out[k] = max_m;
     while (true) {
-      if (tx < ty) {
-        t = std::max(t, tx);
-        tx += dtx;
-        cx += sx;
-        cell += step_x;
-      } else {
-        t = std::max(t, ty);
-        ty += dty;
-        cy += sy;
-        cell += step_y;
+      // every point of a block (or cell) is at least its clearance from any obstacle: jump
+      // that far; the block level first, as it is small enough to stay in cache
+      const int block = coarse_[(cy / kBlock) * coarse_stride_ + cx / kBlock];
+      const uint8_t* cell = &padded_[cy * stride_ + cx];
+      const int jump = block >= kMinJump ? block : *cell - 1;
+      if (jump >= kMinJump) {
+        t += jump - 1e-9;
+        if (t >= tmax) break;
+        cx = size_t(start.x() + t * dx);
+        cy = size_t(start.y() + t * dy);
+        continue;
       }
-      if (t >= tmax) return max_m;
-      if (*cell == 0) return t * res;
-      if (*cell >= kJumpFrom) break;
+      // grid steps (Amanatides and Woo) to whichever cell boundary comes first, until the
+      // ray hits, leaves the range, or reaches open space again; the choice is written
+      // without branches, as it alternates unpredictably
+      double tx = dx != 0 ? (double(cx) + next_x - start.x()) * inv_dx : INFINITY;
+      double ty = dy != 0 ? (double(cy) + next_y - start.y()) * inv_dy : INFINITY;
+      uint8_t v;
+      do {
+        const bool along_x = tx < ty;
+        t = std::max(t, along_x ? tx : ty);
+        tx += along_x ? dtx : 0.0;
+        ty += along_x ? 0.0 : dty;
+        cx += along_x ? sx : 0;
+        cy += along_x ? 0 : sy;
+        cell += along_x ? sx : step_y;
+        v = *cell;
+      } while (t < tmax && v != 0 && v < kJumpFrom);
+      if (t >= tmax) break;
+      if (v == 0) {
+        out[k] = t * res;
+        break;
+      }
     }
   }
 }
 
 void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count,
-                     double max_m, float* out) const {
+                     double max_m, float* out, std::span<const int> targets) const {
   std::fill(out, out + count, float(max_m));
   if (grid_.OccupiedAt(origin)) {
     std::fill(out, out + count, 0.0f);
@@ -170,18 +183,53 @@ void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, d
     const double dx = ch * fan_dirs[b].x() - sh * fan_dirs[b].y(), dy = sh * fan_dirs[b].x() + ch * fan_dirs[b].y();
     beams[b] = {dx, dy, 1.0 / dx, 1.0 / dy};
   }
+  const double pi = std::numbers::pi;
+  // the beams that may pass within `radius` of the point `rel` (relative to the origin),
+  // [lo, hi]; empty when lo > hi; the whole fan when the circle is near the origin or the
+  // range wraps round
+  const double middle = 0.5 * (count - 1) * step_rad;  // of the fan, from its first beam
+  const double middle_bearing = WrapAngle(heading_rad + first_rad + middle);
+  const double inv_step = 1.0 / step_rad;
+  auto beams_near = [&](double rx, double ry, double d, double radius, int& lo, int& hi) {
+    lo = 0;
+    hi = count - 1;
+    if (d <= 2 * radius) return;
+    // the circle's bearing from the fan's middle, in (-pi, pi]
+    double centre = FastAtan2(ry, rx) - middle_bearing;
+    if (centre > pi) centre -= 2 * pi;
+    if (centre <= -pi) centre += 2 * pi;
+    const double half = radius / (d - radius) + kFastAtan2Error;  // >= asin(radius / d)
+    if (centre - half < -pi || centre + half > pi) return;
+    // first and last beam index within, by truncation (std::ceil and std::floor are slow
+    // without SSE4.1); both bounds lie within [-2 count, 2 count]
+    const double first = (centre + middle - half) * inv_step, last = (centre + middle + half) * inv_step;
+    if (first > 0) lo = int(first) + (double(int(first)) < first);
+    hi = last < 0 ? -1 : std::min(count - 1, int(last));
+  };
   const double res = grid_.resolution_m;
   const double circum = res * std::numbers::sqrt2 / 2;
   const double reach = max_m + 2 * circum;
-  const double pi = std::numbers::pi;
-  // buckets ring by ring outward from the origin's, so near walls shorten the beams early
-  // and far cells behind them cost one comparison per beam
+  const double bucket_circum = edge_bucket_m_ * std::numbers::sqrt2 / 2 + 2 * circum;  // its cells may overhang it
+  // buckets ring by ring outward from the origin's, so near walls shorten the beams early;
+  // a bucket outside the fan, or behind what the beams through it already hit, is skipped
+  // whole (for the laser that is the half circle behind the robot and most far buckets)
   const int obx = int(std::floor((origin.x() - grid_.origin_m.x()) / edge_bucket_m_)) + 1;
   const int oby = int(std::floor((origin.y() - grid_.origin_m.y()) / edge_bucket_m_)) + 1;
   const int rings = int(std::ceil(reach / edge_bucket_m_));
   auto visit = [&](int bx, int by) {
     if (bx < 0 || by < 0 || bx >= ebw_ || by >= ebh_) return;
     const size_t bucket = size_t(by) * ebw_ + bx;
+    if (edge_start_[bucket] == edge_start_[bucket + 1]) return;
+    {
+      // bucket bx covers cells from x = (bx - 1) * edge_bucket_m_ on (the ring outside the grid is bucket 0)
+      const double rx = grid_.origin_m.x() + (bx - 0.5) * edge_bucket_m_ - origin.x();
+      const double ry = grid_.origin_m.y() + (by - 0.5) * edge_bucket_m_ - origin.y();
+      const double d = std::hypot(rx, ry);
+      int lo, hi;
+      beams_near(rx, ry, d, bucket_circum, lo, hi);
+      const double nearest = d - bucket_circum;
+      if (std::all_of(out + lo, out + hi + 1, [&](float range) { return range <= nearest; })) return;  // lo > hi too
+    }
     for (int k = edge_start_[bucket]; k < edge_start_[bucket + 1]; ++k) {
       const double x0 = grid_.origin_m.x() + res * edge_cells_[k][0] - origin.x();
       const double y0 = grid_.origin_m.y() + res * edge_cells_[k][1] - origin.y();
@@ -191,17 +239,8 @@ void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, d
       const double d = std::sqrt(d2);
       const double nearest = d - circum;
       // beams within the cell's angular extent (its circumcircle seen from the origin)
-      int lo = 0, hi = count - 1;
-      if (d > 2 * circum) {
-        double centre = FastAtan2(cy, cx) - heading_rad - first_rad;
-        while (centre > pi) centre -= 2 * pi;
-        while (centre <= -pi) centre += 2 * pi;
-        const double half = circum / (d - circum) + kFastAtan2Error;  // >= asin(circum / d)
-        if (centre - half >= -pi && centre + half <= pi) {  // else it wraps round: test the whole fan
-          lo = std::max(0, int(std::ceil((centre - half) / step_rad)));
-          hi = std::min(count - 1, int(std::floor((centre + half) / step_rad)));
-        }
-      }
+      int lo, hi;
+      beams_near(cx, cy, d, circum, lo, hi);
       const double x1 = x0 + res, y1 = y0 + res;
       for (int b = lo; b <= hi; ++b) {
         if (out[b] <= nearest) continue;  // something nearer already blocks this beam
@@ -228,6 +267,21 @@ void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, d
     for (int i = -ring + 1; i <= ring - 1; ++i) {
       visit(obx - ring, oby + i);
       visit(obx + ring, oby + i);
+    }
+  }
+  // robots: only the beams that pass near each one
+  const double bound = half_side_m_ * std::numbers::sqrt2;
+  for (const int i : targets) {
+    const RangeTarget& target = targets_[i];
+    const Vec2 rel = target.center_m - origin;
+    const double d = rel.norm();
+    int lo, hi;
+    beams_near(rel.x(), rel.y(), d, bound, lo, hi);
+    for (int b = lo; b <= hi; ++b) {
+      if (out[b] <= d - bound) continue;
+      const Vec2 dir(beams[b][0], beams[b][1]);
+      out[b] = float(std::min<double>(out[b], RayHitsSquare(origin, dir, target.center_m, target.cos_a, target.sin_a,
+                                                             half_side_m_)));
     }
   }
 }

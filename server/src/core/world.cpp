@@ -239,15 +239,7 @@ void World::UpdateSensors() {
     for (int b = 0; b < kSonarBeams; ++b) d[b] = Heading(kSonarAngles[b]);
     return d;
   }();
-  static const auto kLaserDirs = [] {
-    std::vector<Vec2> d(kLaserBeams);
-    for (int b = 0; b < kLaserBeams; ++b) d[b] = Heading((b - 180) * (std::numbers::pi / 360));
-    return d;
-  }();
-  auto range = [&](const Vec2& p, double c, double s, const Vec2& local, double max_m) {
-    const Vec2 dir(c * local.x() - s * local.y(), s * local.x() + c * local.y());
-    return std::min(ranger_->CastGrid(p, dir, max_m), ranger_->CastTargets(p, dir, nearby_, max_m));
-  };
+
   const double sigma_p = std::sqrt(def_.noise.position_variance_m2);
   // each robot's readings depend on its own state and generator only, so any visiting order
   // gives the same readings; the ranger's bucket order keeps the map it reads in cache
@@ -271,24 +263,28 @@ void World::UpdateSensors() {
       if (def_.noise.compass_stddev_rad > 0)
         s.heading_rad = WrapAngle(s.heading_rad + def_.noise.compass_stddev_rad * rng.Normal());
     }
-    const double c = std::cos(r.angle_rad), sn = std::sin(r.angle_rad);
+    const double c = ranging ? targets_[i].cos_a : std::cos(r.angle_rad);
+    const double sn = ranging ? targets_[i].sin_a : std::sin(r.angle_rad);
     if (carry.sonar) {
+      std::array<Vec2, kSonarBeams> dirs;
+      for (int b = 0; b < kSonarBeams; ++b) {
+        const Vec2& local = kSonarDirs[b];
+        dirs[b] = {c * local.x() - sn * local.y(), sn * local.x() + c * local.y()};
+      }
+      std::array<double, kSonarBeams> wall;
+      ranger_->CastGrid(r.position_m, dirs, kSonarMax_m, wall);
       ranger_->Nearby(r.position_m, kSonarMax_m, i, nearby_);
-      for (int b = 0; b < kSonarBeams; ++b)
-        s.sonar_m[b] = std::clamp(range(r.position_m, c, sn, kSonarDirs[b], kSonarMax_m), kSonarMin_m, kSonarMax_m);
+      for (int b = 0; b < kSonarBeams; ++b) {
+        const double range = std::min(wall[b], ranger_->CastTargets(r.position_m, dirs[b], nearby_, wall[b]));
+        s.sonar_m[b] = std::clamp(range, kSonarMin_m, kSonarMax_m);
+      }
     }
     s.laser_fresh = carry.laser && slow_due;
     if (s.laser_fresh) {
       ranger_->Nearby(r.position_m, kLaserMax_m, i, nearby_);
       s.laser_m.resize(kLaserBeams);
       ranger_->CastFan(r.position_m, r.angle_rad, -std::numbers::pi / 2, std::numbers::pi / 360, kLaserBeams,
-                       kLaserMax_m, s.laser_m.data());
-      if (!nearby_.empty())
-        for (int b = 0; b < kLaserBeams; ++b) {
-          const Vec2& local = kLaserDirs[b];
-          const Vec2 dir(c * local.x() - sn * local.y(), sn * local.x() + c * local.y());
-          s.laser_m[b] = std::min(s.laser_m[b], float(ranger_->CastTargets(r.position_m, dir, nearby_, s.laser_m[b])));
-        }
+                       kLaserMax_m, s.laser_m.data(), nearby_);
     }
     s.regions_fresh = carry.regions && slow_due;
     if (s.regions_fresh)

@@ -10,6 +10,7 @@ using Vec2 = Eigen::Vector2d;
 
 /// Wraps an angle in radians into (-pi, pi].
 inline double WrapAngle(double a) {
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;  // what remainder gives, cheaply
   a = std::remainder(a, 2.0 * std::numbers::pi);
   return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }

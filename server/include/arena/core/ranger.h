@@ -26,12 +26,16 @@ class Ranger {
   /// Distance from `origin` along unit `dir` to the first occupied cell, capped at max_m.
   double CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const;
 
+  /// The same for several unit directions from one origin, out[k] for dirs[k].
+  void CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max_m, std::span<double> out) const;
+
   /// A fan of `count` beams from `origin`, beam b at heading + first_rad + b * step_rad,
-  /// each the distance to the first occupied cell capped at max_m, written to out[0..count).
-  /// Exact like CastGrid, but by sweeping the obstacle boundary cells within range once for
-  /// the whole fan instead of tracing each beam: for the 361-beam laser several times faster.
+  /// each the distance to the first occupied cell or (of `targets`, indices as for
+  /// CastTargets) robot, capped at max_m, written to out[0..count). Exact like CastGrid, but
+  /// by sweeping the obstacle boundary cells within range once for the whole fan instead of
+  /// tracing each beam: for the 361-beam laser several times faster.
   void CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,
-               float* out) const;
+               float* out, std::span<const int> targets = {}) const;
 
   /// Rebuilds the robot buckets from the current robot squares (once per sensing pass).
   void SetTargets(std::span<const RangeTarget> targets);
