@@ -185,9 +185,9 @@ void World::Step() {
     for (size_t i = 0; i < robots_.size(); ++i) {
       const RobotState& r = robots_[i];
       b2Body* body = bodies_[i];
-      const float a = body->GetAngle();
+      const b2Rot& q = body->GetTransform().q;  // cos and sin of the body's angle, as Box2D keeps them
       const float v = r.broken ? 0.0f : float(r.demand_speed_mps);
-      body->SetLinearVelocity(b2Vec2(v * std::cos(a), v * std::sin(a)));
+      body->SetLinearVelocity(b2Vec2(v * q.c, v * q.s));
       body->SetAngularVelocity(r.broken ? 0.0f : float(r.demand_turn_radps));
     }
     physics_->Step(dt, p.velocity_iterations, p.position_iterations);
