@@ -74,8 +74,10 @@ class Ranger {
   int ebw_ = 0, ebh_ = 0;
   std::vector<int> edge_start_;
   std::vector<std::array<int32_t, 2>> edge_cells_;  // cell coordinates
-  // robot buckets in counting-sort layout: bucket b holds order_[start_[b] .. start_[b+1])
-  double bucket_m_ = 2.0;
+  // robot buckets in counting-sort layout: bucket b holds order_[start_[b] .. start_[b+1]);
+  // a little over the sonar's reach (5 m plus a robot's circumradius), so that a sonar query
+  // visits at most 3 x 3 buckets
+  double bucket_m_ = 5.5;
   int bw_ = 0, bh_ = 0;
   std::vector<int> start_, order_;
   std::vector<RangeTarget> targets_;
