@@ -1,9 +1,10 @@
 // arena-bench: speed of the core alone (no sockets), as CSV rows
-//   scenario,robots,substeps,ticks_per_s,real_time_factor
+//   scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick
 // on worlds like the easy map scaled to keep the density of 20 robots in 33.33 m square.
 // Scenario "paper": the sensors the paper's controllers use (pose, compass, speeds, sonar,
-// regions, landmarks); "table1": all of Table 1 including the 361-beam laser.
-// Scenario "physics" (no sensors) isolates the Box2D share.
+// regions, landmarks); "table1": all of Table 1 including the 361-beam laser; "physics": no
+// sensors (Box2D alone, with robots that, sensing nothing, barely move). The last two columns
+// split each tick into its phases (World::step_times).
 // With --accuracy it prints what fewer physics substeps cost in accuracy instead.
 #include <CLI/CLI.hpp>
 

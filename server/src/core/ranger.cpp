@@ -136,8 +136,7 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
         continue;
       }
       // grid steps (Amanatides and Woo) to whichever cell boundary comes first, until the
-      // ray hits, leaves the range, or reaches open space again; the choice is written
-      // without branches, as it alternates unpredictably
+      // ray hits, leaves the range, or reaches open space again
       double tx = dx != 0 ? (double(cx) + next_x - start.x()) * inv_dx : INFINITY;
       double ty = dy != 0 ? (double(cy) + next_y - start.y()) * inv_dy : INFINITY;
       uint8_t v;

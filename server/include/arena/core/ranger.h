@@ -62,7 +62,7 @@ class Ranger {
   // clearance in cells (0 = occupied), one-cell ring of zeros; on huge pages where the OS
   // offers them (rays read it all over a large map: with 4 KiB pages most reads miss the TLB)
   std::unique_ptr<uint8_t[], FreeDeleter> padded_;
-  // the least clearance of each kBlock x kBlock block of the padded field: an eighth the
+  // the least clearance of each kBlock x kBlock block of the padded field: a sixteenth the
   // size of the field (a few hundred KiB on a 1,000-robot map), so open-space jumps hit cache
   static constexpr int kBlock = 4;
   size_t coarse_stride_ = 0;

@@ -42,7 +42,7 @@ struct TaskStats {
   int64_t stalled_robot_ticks = 0;     ///< robot-ticks spent touching something
 };
 
-/// Wall time of the phases of the last tick, for benchmarks and the server's tick statistics.
+/// Wall time of the phases of the last tick, for benchmarks.
 struct StepTimes {
   double physics_s = 0.0;  ///< demands applied and the Box2D substeps
   double sensors_s = 0.0;  ///< encoders, drift, stall flags, sensor readings, task
