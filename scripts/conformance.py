@@ -23,6 +23,7 @@ Prints one PASS / FAIL / WARN / SKIP line per case; exits 1 if any case failed. 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -354,6 +355,36 @@ def finish_session(peer: Peer, proc: ClientProcess, res: Results, case: str, end
         res.ok(case, f"exited with status {status} after end")
 
 
+@contextlib.contextmanager
+def client_under_test(command: str):
+    """A fake server and the client process under test, both torn down however the scenario ends."""
+    fs = FakeServer()
+    proc = ClientProcess(command, fs.address)
+    try:
+        yield fs, proc
+    finally:
+        proc.stop()
+        fs.close()
+
+
+def accept_client(fs: FakeServer, proc: ClientProcess, res: Results, case: str) -> Optional[Peer]:
+    """The client's connection, or None (and `case` failed) when it does not connect within 10 s."""
+    peer = fs.accept(10.0, proc)
+    if peer is None:
+        res.fail(case, "the client did not connect")
+    return peer
+
+
+def expect_failure_exit(proc: ClientProcess, res: Results, case: str, if_hung: str, ok_format: str,
+                        if_zero: str) -> None:
+    """After a refusal the client must exit within 5 s, and with a non-zero status."""
+    status = proc.wait(5.0)
+    if status is None:
+        res.fail(case, if_hung)
+    else:
+        res.check(status != 0, case, ok_format.format(status), if_zero)
+
+
 def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
     """The main session: handshake, 60 lockstep ticks with non-fatal errors, crumbs and fetches, then end."""
     fs = FakeServer()
@@ -573,37 +604,25 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
 
 def scenario_fatal_join(command: str, res: Results) -> None:
     """The join is refused with a fatal version_mismatch: the client must exit non-zero."""
-    fs = FakeServer()
-    proc = ClientProcess(command, fs.address)
-    try:
-        peer = fs.accept(10.0, proc)
+    with client_under_test(command) as (fs, proc):
+        peer = accept_client(fs, proc, res, "fatal_error")
         if peer is None:
-            res.fail("fatal_error", "the client did not connect")
             return
         peer.send(hello("lockstep", fs.udp_port))
         if await_join(peer, res, case="fatal_error") is None:
             return
         peer.send(Error(code=ErrorCode.VERSION_MISMATCH, message="join.protocol: conformance refuses", fatal=True))
         peer.close()
-        status = proc.wait(5.0)
-        if status is None:
-            res.fail("fatal_error", "the client did not exit within 5 s of a fatal error")
-        else:
-            res.check(status != 0, "fatal_error", f"exited with status {status} after a fatal version_mismatch",
-                      "the client exited with status 0 after its join was refused fatally")
-    finally:
-        proc.stop()
-        fs.close()
+        expect_failure_exit(proc, res, "fatal_error", "the client did not exit within 5 s of a fatal error",
+                            "exited with status {} after a fatal version_mismatch",
+                            "the client exited with status 0 after its join was refused fatally")
 
 
 def scenario_refused_join(command: str, res: Results) -> None:
     """The join is refused with a non-fatal robot_taken: the client may retry or give up, but must not hang."""
-    fs = FakeServer()
-    proc = ClientProcess(command, fs.address)
-    try:
-        peer = fs.accept(10.0, proc)
+    with client_under_test(command) as (fs, proc):
+        peer = accept_client(fs, proc, res, "refused_join")
         if peer is None:
-            res.fail("refused_join", "the client did not connect")
             return
         peer.send(hello("lockstep", fs.udp_port))
         if await_join(peer, res, case="refused_join") is None:
@@ -616,47 +635,29 @@ def scenario_refused_join(command: str, res: Results) -> None:
             res.ok("refused_join", "the client retried the join after a non-fatal robot_taken")
             finish_session(peer, proc, res, "refused_join_end", 0)
             return
-        status = proc.wait(5.0)
-        if status is None:
-            res.fail("refused_join", "after a refused join the client neither retried nor exited within 5 s")
-        else:
-            res.check(status != 0, "refused_join", f"gave up with status {status} after a refused join",
-                      "the client exited with status 0 although it never joined")
-    finally:
-        proc.stop()
-        fs.close()
+        expect_failure_exit(proc, res, "refused_join",
+                            "after a refused join the client neither retried nor exited within 5 s",
+                            "gave up with status {} after a refused join",
+                            "the client exited with status 0 although it never joined")
 
 
 def scenario_server_full(command: str, res: Results) -> None:
     """The server is full: a fatal server_full error instead of hello; the client must exit non-zero."""
-    fs = FakeServer()
-    proc = ClientProcess(command, fs.address)
-    try:
-        peer = fs.accept(10.0, proc)
+    with client_under_test(command) as (fs, proc):
+        peer = accept_client(fs, proc, res, "server_full")
         if peer is None:
-            res.fail("server_full", "the client did not connect")
             return
         peer.send(Error(code=ErrorCode.SERVER_FULL, message="at most 64 connections", fatal=True))
         peer.close()
-        status = proc.wait(5.0)
-        if status is None:
-            res.fail("server_full", "the client did not exit within 5 s of server_full")
-        else:
-            res.check(status != 0, "server_full", f"exited with status {status}",
-                      "the client exited with status 0 though it was refused")
-    finally:
-        proc.stop()
-        fs.close()
+        expect_failure_exit(proc, res, "server_full", "the client did not exit within 5 s of server_full",
+                            "exited with status {}", "the client exited with status 0 though it was refused")
 
 
 def scenario_realtime(command: str, res: Results) -> None:
     """A realtime session: sensors at 20 Hz without crumbs_due; demands must answer published ticks."""
-    fs = FakeServer()
-    proc = ClientProcess(command, fs.address)
-    try:
-        peer = fs.accept(10.0, proc)
+    with client_under_test(command) as (fs, proc):
+        peer = accept_client(fs, proc, res, "realtime")
         if peer is None:
-            res.fail("realtime", "the client did not connect")
             return
         peer.send(hello("realtime", fs.udp_port, tick_s=0.1))
         join = await_join(peer, res, case="realtime")
@@ -696,21 +697,15 @@ def scenario_realtime(command: str, res: Results) -> None:
                       f"answered {len(answered)} of {n} realtime ticks (no crumbs_due), all published ones",
                       f"answered only {len(answered)} of {n} realtime ticks")
         finish_session(peer, proc, res, "realtime_end", sent)
-    finally:
-        proc.stop()
-        fs.close()
 
 
 def scenario_newer_minor(command: str, res: Results, unknown_type: bool) -> None:
     """A server of a newer MINOR (1.7): unknown hello/welcome fields and capabilities (required), and, when
     `unknown_type`, a message of a type 1.0 does not know (advisory)."""
     case = "newer_minor_message_type" if unknown_type else "newer_minor"
-    fs = FakeServer()
-    proc = ClientProcess(command, fs.address)
-    try:
-        peer = fs.accept(10.0, proc)
+    with client_under_test(command) as (fs, proc):
+        peer = accept_client(fs, proc, res, case)
         if peer is None:
-            res.fail(case, "the client did not connect")
             return
         h = hello("lockstep", fs.udp_port, protocol="1.7", extra={"motd": "from the future", "compression": None})
         h["capabilities"] = ["lockstep", "crumbs", "teleport"]
@@ -744,19 +739,13 @@ def scenario_newer_minor(command: str, res: Results, unknown_type: bool) -> None
         res.ok(case, "kept answering a 1.7 server" + (" that sent a message of an unknown type" if unknown_type
                                                         else " with unknown fields and capabilities"))
         finish_session(peer, proc, res, case + "_end", 5)
-    finally:
-        proc.stop()
-        fs.close()
 
 
 def scenario_closed(command: str, res: Results) -> None:
     """The server closes the connection without end (a crash): the client should exit (advisory)."""
-    fs = FakeServer()
-    proc = ClientProcess(command, fs.address)
-    try:
-        peer = fs.accept(10.0, proc)
+    with client_under_test(command) as (fs, proc):
+        peer = accept_client(fs, proc, res, "closed_without_end")
         if peer is None:
-            res.fail("closed_without_end", "the client did not connect")
             return
         peer.send(hello("lockstep", fs.udp_port))
         join = await_join(peer, res, case="closed_without_end")
@@ -775,9 +764,6 @@ def scenario_closed(command: str, res: Results) -> None:
                                            "connection without end (section 3: the session has ended)")
         else:
             res.ok("closed_without_end", f"exited with status {status} after the server closed the connection")
-    finally:
-        proc.stop()
-        fs.close()
 
 
 SCENARIOS: Dict[str, Callable[[str, Results, str], None]] = {

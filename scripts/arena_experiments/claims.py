@@ -109,22 +109,33 @@ def claim_random_worst(d: Data) -> Claim:
     return cl
 
 
+def _score_beats(cl: Claim, d: Data, w: str, winner: str, loser: str) -> int:
+    """Sets cl's verdict and numbers from how many group sizes on world `w` have `winner`'s mean
+    deliveries above `loser`'s (and how many significantly); returns the group sizes compared."""
+    hold = total = sig = 0
+    cells = []
+    for n in d.sizes:
+        a, b = d.m1(w, winner, n), d.m1(w, loser, n)
+        if math.isnan(a) or math.isnan(b):
+            continue
+        total += 1
+        hold += a > b
+        # the tests are stored under one order of the pair
+        if (w, n, (winner, loser)) in d.tests:
+            sig += _sig(d, w, n, (winner, loser), 1)
+        else:
+            sig += _sig(d, w, n, (loser, winner), -1)
+        cells.append(f"{n}: {winner[0].upper()} {_fmt(a)} vs {loser[0].upper()} {_fmt(b)}")
+    cl.verdict = _share_verdict(hold, total)
+    cl.numbers = f"{hold}/{total} group sizes ({sig} significant): " + "; ".join(cells)
+    return total
+
+
 def claim_easy_directed_beats_ant(d: Data) -> Claim:
     cl = Claim("C2", "5.3.1, 5.4", "In the easy environment Directed performs better than Ant.",
                "Directed's mean above Ant's at every group size on easy (CONFIRMED), at some "
                "(PARTLY), at none (NOT CONFIRMED); the t-test significance is reported too.")
-    hold = total = sig = 0
-    cells = []
-    for n in d.sizes:
-        a, di = d.m1("easy", "ant", n), d.m1("easy", "directed", n)
-        if math.isnan(a) or math.isnan(di):
-            continue
-        total += 1
-        hold += di > a
-        sig += _sig(d, "easy", n, ("ant", "directed"), -1)
-        cells.append(f"{n}: D {_fmt(di)} vs A {_fmt(a)}")
-    cl.verdict = _share_verdict(hold, total)
-    cl.numbers = f"{hold}/{total} group sizes ({sig} significant): " + "; ".join(cells)
+    total = _score_beats(cl, d, "easy", "directed", "ant")
     if cl.verdict != CONFIRMED and total:
         cl.reason = ("Directed loses where greedy steering at the goal stalls on our easy map's "
                      "boulders or where robots queue in the 5 m goal/home zones; Ant's crumb "
@@ -171,18 +182,7 @@ def claim_hard_ant_beats_directed(d: Data) -> Claim:
     cl = Claim("C4", "5.3.1, 5.4", "In the hard environment Ant performs better than Directed.",
                "Ant's mean above Directed's at every group size on hard (CONFIRMED), at some "
                "(PARTLY), at none (NOT CONFIRMED).")
-    hold = total = sig = 0
-    cells = []
-    for n in d.sizes:
-        a, di = d.m1("hard", "ant", n), d.m1("hard", "directed", n)
-        if math.isnan(a) or math.isnan(di):
-            continue
-        total += 1
-        hold += a > di
-        sig += _sig(d, "hard", n, ("ant", "directed"), 1)
-        cells.append(f"{n}: A {_fmt(a)} vs D {_fmt(di)}")
-    cl.verdict = _share_verdict(hold, total)
-    cl.numbers = f"{hold}/{total} group sizes ({sig} significant): " + "; ".join(cells)
+    total = _score_beats(cl, d, "hard", "ant", "directed")
     same = [n for n in d.sizes
             if not math.isnan(d.m1("easy", "directed", n, "first_goal_mean_s"))
             and d.m1("easy", "directed", n, "first_goal_mean_s")

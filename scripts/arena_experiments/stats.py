@@ -77,6 +77,17 @@ def f_test(x: Sequence[float], y: Sequence[float]) -> FTest:
     return FTest(f, dfn, dfd, float(min(1.0, p)))
 
 
+def _t_result(diff: float, se2: float, df: float, kind: str) -> TTest:
+    """t = diff / sqrt(se2) with its two-tailed p; zero spread gives t = 0, p = 1 for equal means
+    and t = +-inf, p = 0 otherwise."""
+    if se2 == 0.0:
+        if diff == 0.0:
+            return TTest(0.0, df, 1.0, kind)
+        return TTest(math.copysign(math.inf, diff), df, 0.0, kind)
+    t = diff / math.sqrt(se2)
+    return TTest(t, df, float(2.0 * sps.t.sf(abs(t), df)), kind)
+
+
 def student_t_test(x: Sequence[float], y: Sequence[float]) -> TTest:
     """Student's two-sample t-test with pooled variance, two-tailed."""
     x, y = _clean(x), _clean(y)
@@ -86,13 +97,7 @@ def student_t_test(x: Sequence[float], y: Sequence[float]) -> TTest:
     m1, m2 = float(np.mean(x)), float(np.mean(y))
     df = n1 + n2 - 2
     sp2 = ((n1 - 1) * np.var(x, ddof=1) + (n2 - 1) * np.var(y, ddof=1)) / df
-    se = math.sqrt(sp2 * (1.0 / n1 + 1.0 / n2))
-    if se == 0.0:
-        if m1 == m2:
-            return TTest(0.0, df, 1.0, "student")
-        return TTest(math.copysign(math.inf, m1 - m2), df, 0.0, "student")
-    t = (m1 - m2) / se
-    return TTest(t, df, float(2.0 * sps.t.sf(abs(t), df)), "student")
+    return _t_result(m1 - m2, sp2 * (1.0 / n1 + 1.0 / n2), df, "student")
 
 
 def welch_t_test(x: Sequence[float], y: Sequence[float]) -> TTest:
@@ -104,13 +109,9 @@ def welch_t_test(x: Sequence[float], y: Sequence[float]) -> TTest:
     m1, m2 = float(np.mean(x)), float(np.mean(y))
     a, b = float(np.var(x, ddof=1)) / n1, float(np.var(y, ddof=1)) / n2
     se2 = a + b
-    if se2 == 0.0:
-        if m1 == m2:
-            return TTest(0.0, float(n1 + n2 - 2), 1.0, "welch")
-        return TTest(math.copysign(math.inf, m1 - m2), float(n1 + n2 - 2), 0.0, "welch")
-    t = (m1 - m2) / math.sqrt(se2)
-    df = se2 ** 2 / (a ** 2 / (n1 - 1) + b ** 2 / (n2 - 1))
-    return TTest(t, df, float(2.0 * sps.t.sf(abs(t), df)), "welch")
+    # Welch-Satterthwaite; without spread it is undefined, and the pooled count stands in
+    df = se2 ** 2 / (a ** 2 / (n1 - 1) + b ** 2 / (n2 - 1)) if se2 > 0 else float(n1 + n2 - 2)
+    return _t_result(m1 - m2, se2, df, "welch")
 
 
 def compare(x: Sequence[float], y: Sequence[float], alpha: float = ALPHA) -> Comparison:
