@@ -150,22 +150,29 @@ TEST(Ranger, RobotsAreSeenExactly) {
     oracle.AddRobot(c, a, 0.3);
   }
   ranger.SetTargets(targets);
-  std::vector<int> nearby;
   for (int i = 0; i < 2000; ++i) {
     const Vec2 o(rng.Uniform(1, 19), rng.Uniform(1, 19));
     bool inside = false;
     for (const auto& t : targets) inside |= (t.center_m - o).norm() < 0.45;
     if (inside) continue;
     const Vec2 d = Heading(rng.Uniform(-M_PI, M_PI));
-    ranger.Nearby(o, 5.0, -1, nearby);
-    const double ours = std::min(ranger.CastGrid(o, d, 5.0), ranger.CastTargets(o, d, nearby, 5.0));
+    double ours = ranger.CastGrid(o, d, 5.0);
+    ranger.CastTargets(o, {&d, 1}, -1, {&ours, 1});
     ASSERT_NEAR(ours, oracle.Cast(o, d, 5.0), 1e-3) << o.transpose();
   }
-  // a robot straight ahead at 2 m: its near face at 1.7 m; the sensing robot ignores itself
+  // a robot straight ahead at 2 m: its near face at 1.7 m; the sensing robot ignores itself;
+  // a beam keeps a range shorter than the robot's, and several beams are cast at once
   ranger.SetTargets(std::vector<RangeTarget>{{Vec2(5, 5), 1, 0}, {Vec2(7, 5), 1, 0}});
+  std::vector<int> nearby;
   ranger.Nearby(Vec2(5, 5), 5.0, 0, nearby);
   ASSERT_EQ(nearby, std::vector<int>{1});
-  EXPECT_NEAR(ranger.CastTargets(Vec2(5, 5), Heading(0), nearby, 5.0), 1.7, 1e-12);
+  const Vec2 dirs[] = {Heading(0), Heading(0), Heading(M_PI / 2), Heading(0.1)};
+  double range[] = {5.0, 1.0, 5.0, 5.0};
+  ranger.CastTargets(Vec2(5, 5), dirs, 0, range);
+  EXPECT_NEAR(range[0], 1.7, 1e-12);
+  EXPECT_EQ(range[1], 1.0);
+  EXPECT_EQ(range[2], 5.0);
+  EXPECT_NEAR(range[3], 1.7 / std::cos(0.1), 1e-12);
 }
 
 
@@ -220,7 +227,8 @@ TEST(Ranger, FanSweepSeesRobotsAndAnyFanLikeSingleBeams) {
     for (int k = 0; k < f.count; ++k) {
       const Vec2 dir = Heading(heading + f.first + k * f.step);
       const double wall = ranger.CastGrid(o, dir, 8.0);
-      const double robot = ranger.CastTargets(o, dir, nearby, 8.0);
+      double robot = 8.0;
+      ranger.CastTargets(o, {&dir, 1}, self, {&robot, 1});
       robot_hits += robot < wall;
       ASSERT_NEAR(fan[k], std::min(wall, robot), 1e-5) << "beam " << k << " of fan " << i % 4 << " from " << o.transpose();
     }

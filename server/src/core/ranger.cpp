@@ -301,40 +301,46 @@ void Ranger::SetTargets(std::span<const RangeTarget> targets) {
   order_.resize(targets_.size());
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (size_t i = 0; i < targets_.size(); ++i) order_[fill[bucket[i]]++] = int(i);
+  bucketed_.resize(targets_.size());
+  for (size_t k = 0; k < order_.size(); ++k) bucketed_[k] = targets_[order_[k]];
+}
+
+Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {
+  // truncation for floor (a library call without SSE4.1): below 0 both clamp to bucket 0
+  auto index = [&](double v, int n) { return int(std::clamp(v / bucket_m_, 0.0, double(n - 1))); };
+  return {index(p.x() - grid_.origin_m.x() - reach, bw_), index(p.x() - grid_.origin_m.x() + reach, bw_),
+          index(p.y() - grid_.origin_m.y() - reach, bh_), index(p.y() - grid_.origin_m.y() + reach, bh_)};
 }
 
 void Ranger::Nearby(const Vec2& p, double radius_m, int self, std::vector<int>& out) const {
   out.clear();
   if (targets_.empty()) return;
   const double reach = radius_m + half_side_m_ * std::numbers::sqrt2;
-  const Vec2 lo = (p - grid_.origin_m) / bucket_m_ - Vec2(reach, reach) / bucket_m_;
-  const Vec2 hi = (p - grid_.origin_m) / bucket_m_ + Vec2(reach, reach) / bucket_m_;
-  const int x0 = std::max(0, int(std::floor(lo.x()))), x1 = std::min(bw_ - 1, int(std::floor(hi.x())));
-  const int y0 = std::max(0, int(std::floor(lo.y()))), y1 = std::min(bh_ - 1, int(std::floor(hi.y())));
-  for (int by = y0; by <= y1; ++by)
-    for (int bx = x0; bx <= x1; ++bx) {
-      const size_t b = size_t(by) * bw_ + bx;
-      for (int k = start_[b]; k < start_[b + 1]; ++k) {
-        const int i = order_[k];
-        if (i != self && (targets_[i].center_m - p).squaredNorm() <= reach * reach) out.push_back(i);
-      }
-    }
+  const BucketSpan span = BucketsWithin(p, reach);
+  for (int by = span.y0; by <= span.y1; ++by)
+    for (int k = start_[by * bw_ + span.x0]; k < start_[by * bw_ + span.x1 + 1]; ++k)
+      if (order_[k] != self && (bucketed_[k].center_m - p).squaredNorm() <= reach * reach) out.push_back(order_[k]);
 }
 
-double Ranger::CastTargets(const Vec2& origin, const Vec2& dir, std::span<const int> candidates,
-                           double max_m) const {
+void Ranger::CastTargets(const Vec2& origin, std::span<const Vec2> dirs, int self, std::span<double> range) const {
+  if (targets_.empty()) return;
   const double bound = half_side_m_ * std::numbers::sqrt2;
-  double best = INFINITY;
-  for (int i : candidates) {
-    const RangeTarget& t = targets_[i];
-    // cheap reject with the square's bounding circle
-    const Vec2 rel = t.center_m - origin;
-    const double along = rel.dot(dir);
-    const double across = rel.x() * dir.y() - rel.y() * dir.x();
-    if (std::abs(across) > bound || along < -bound || along - bound > std::min(best, max_m)) continue;
-    best = std::min(best, RayHitsSquare(origin, dir, t.center_m, t.cos_a, t.sin_a, half_side_m_));
-  }
-  return best;
+  const double reach = *std::ranges::max_element(range) + bound;
+  const BucketSpan span = BucketsWithin(origin, reach);
+  for (int by = span.y0; by <= span.y1; ++by)
+    for (int k = start_[by * bw_ + span.x0]; k < start_[by * bw_ + span.x1 + 1]; ++k) {
+      const RangeTarget& t = bucketed_[k];
+      const Vec2 rel = t.center_m - origin;
+      if (rel.squaredNorm() > reach * reach || order_[k] == self) continue;
+      for (size_t b = 0; b < dirs.size(); ++b) {
+        // cheap reject with the square's bounding circle
+        const Vec2& dir = dirs[b];
+        const double along = rel.dot(dir);
+        const double across = rel.x() * dir.y() - rel.y() * dir.x();
+        if (std::abs(across) > bound || along < -bound || along - bound > range[b]) continue;
+        range[b] = std::min(range[b], RayHitsSquare(origin, dir, t.center_m, t.cos_a, t.sin_a, half_side_m_));
+      }
+    }
 }
 
 }  // namespace arena

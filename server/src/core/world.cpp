@@ -157,6 +157,8 @@ void World::BuildPhysics() {
     b2Body* body = physics_->CreateBody(&bd);
     body->CreateFixture(&body_fixture);
     bodies_.push_back(body);
+    const b2Rot& q = body->GetTransform().q;
+    targets_.push_back({r.position_m, q.c, q.s});
   }
 }
 
@@ -202,7 +204,17 @@ void World::Step() {
     const double angle = body->GetAngle();
     const Vec2 moved = pos - r.position_m;
     const double turned = WrapAngle(angle - r.angle_rad);
-    r.reading.speed_mps = moved.dot(Heading(r.angle_rad + 0.5 * turned)) / p.tick_s;
+    // the robot's square as the sensors see it: Box2D's own rotation, no trigonometry
+    RangeTarget& square = targets_[i];
+    const b2Rot& q = body->GetTransform().q;
+    const Vec2 was(square.cos_a, square.sin_a), now(q.c, q.s);
+    square = {pos, q.c, q.s};
+    // speed along the mean heading of the tick, which the sum of the two headings points
+    // along (a tick never turns half a circle)
+    const Vec2 mean = was + now;
+    const double mean_norm = mean.norm();
+    const Vec2 along = mean_norm > 1e-9 ? Vec2(mean / mean_norm) : Heading(r.angle_rad + 0.5 * turned);
+    r.reading.speed_mps = moved.dot(along) / p.tick_s;
     r.reading.turn_rate_radps = turned / p.tick_s;
     r.odometer_m += moved.norm();
     r.position_m = pos;
@@ -227,12 +239,7 @@ void World::UpdateSensors() {
   const SensorSet& carry = def_.robots.sensors;
   const bool slow_due = SlowSensorsDue();
   const bool ranging = carry.sonar || (carry.laser && slow_due);
-  if (ranging) {
-    targets_.resize(robots_.size());
-    for (size_t i = 0; i < robots_.size(); ++i)
-      targets_[i] = {robots_[i].position_m, std::cos(robots_[i].angle_rad), std::sin(robots_[i].angle_rad)};
-    ranger_->SetTargets(targets_);
-  }
+  if (ranging) ranger_->SetTargets(targets_);
   // beam directions: unit vectors in the robot frame, rotated by the heading (no trig per beam)
   static const auto kSonarDirs = [] {
     std::array<Vec2, kSonarBeams> d;
@@ -263,21 +270,17 @@ void World::UpdateSensors() {
       if (def_.noise.compass_stddev_rad > 0)
         s.heading_rad = WrapAngle(s.heading_rad + def_.noise.compass_stddev_rad * rng.Normal());
     }
-    const double c = ranging ? targets_[i].cos_a : std::cos(r.angle_rad);
-    const double sn = ranging ? targets_[i].sin_a : std::sin(r.angle_rad);
+    const double c = targets_[i].cos_a, sn = targets_[i].sin_a;
     if (carry.sonar) {
       std::array<Vec2, kSonarBeams> dirs;
       for (int b = 0; b < kSonarBeams; ++b) {
         const Vec2& local = kSonarDirs[b];
         dirs[b] = {c * local.x() - sn * local.y(), sn * local.x() + c * local.y()};
       }
-      std::array<double, kSonarBeams> wall;
-      ranger_->CastGrid(r.position_m, dirs, kSonarMax_m, wall);
-      ranger_->Nearby(r.position_m, kSonarMax_m, i, nearby_);
-      for (int b = 0; b < kSonarBeams; ++b) {
-        const double range = std::min(wall[b], ranger_->CastTargets(r.position_m, dirs[b], nearby_, wall[b]));
-        s.sonar_m[b] = std::clamp(range, kSonarMin_m, kSonarMax_m);
-      }
+      std::array<double, kSonarBeams> range;
+      ranger_->CastGrid(r.position_m, dirs, kSonarMax_m, range);
+      ranger_->CastTargets(r.position_m, dirs, i, range);
+      for (int b = 0; b < kSonarBeams; ++b) s.sonar_m[b] = std::clamp(range[b], kSonarMin_m, kSonarMax_m);
     }
     s.laser_fresh = carry.laser && slow_due;
     if (s.laser_fresh) {

@@ -10,7 +10,12 @@ using Vec2 = Eigen::Vector2d;
 
 /// Wraps an angle in radians into (-pi, pi].
 inline double WrapAngle(double a) {
-  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;  // what remainder gives, cheaply
+  constexpr double kPi = std::numbers::pi;
+  if (a > -kPi && a <= kPi) return a;
+  // one turn off, as a difference of two wrapped angles is: the subtraction is exact
+  // (Sterbenz), so this is what std::remainder gives, cheaply
+  const double b = a > 0 ? a - 2 * kPi : a + 2 * kPi;
+  if (b > -kPi && b <= kPi) return b;
   a = std::remainder(a, 2.0 * std::numbers::pi);
   return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }

@@ -43,9 +43,9 @@ class Ranger {
   /// Indices of targets whose squares may lie within `radius_m` of `p`, except `self`.
   void Nearby(const Vec2& p, double radius_m, int self, std::vector<int>& out) const;
 
-  /// Distance along a ray to the nearest of the given targets, or +inf.
-  double CastTargets(const Vec2& origin, const Vec2& dir, std::span<const int> candidates,
-                     double max_m) const;
+  /// Shortens each range[k] (of the beam from `origin` along unit dirs[k]) to the distance to
+  /// the nearest target square that beam hits within it, of all targets except `self`.
+  void CastTargets(const Vec2& origin, std::span<const Vec2> dirs, int self, std::span<double> range) const;
 
   /// The targets of the last SetTargets, bucket by bucket (row-major): visiting robots in this
   /// order keeps the clearance field they read in cache.
@@ -81,6 +81,13 @@ class Ranger {
   int bw_ = 0, bh_ = 0;
   std::vector<int> start_, order_;
   std::vector<RangeTarget> targets_;
+  std::vector<RangeTarget> bucketed_;  // targets_[order_[k]] at k: a query reads whole rows of buckets in sequence
+
+  // the rows [y0, y1] and columns [x0, x1] of robot buckets within `reach` of p
+  struct BucketSpan {
+    int x0, x1, y0, y1;
+  };
+  BucketSpan BucketsWithin(const Vec2& p, double reach) const;
 };
 
 }  // namespace arena
