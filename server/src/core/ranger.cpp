@@ -112,6 +112,11 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
     std::fill(out.begin(), out.end(), 0.0);
     return;
   }
+  // the first jump is the same for every beam: the origin's clearance
+  const size_t ox = size_t(start.x()), oy = size_t(start.y());
+  const int origin_block = coarse_[(oy / kBlock) * coarse_stride_ + ox / kBlock];
+  const int origin_jump = origin_block >= kMinJump ? origin_block : padded_[oy * stride_ + ox] - 1;
+  const double t0 = origin_jump >= kMinJump ? std::min(origin_jump - 1e-9, tmax) : 0.0;
   for (size_t k = 0; k < dirs.size(); ++k) {
     const double dx = dirs[k].x(), dy = dirs[k].y();
     const ptrdiff_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
@@ -119,9 +124,10 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
     const double inv_dx = 1.0 / dx, inv_dy = 1.0 / dy;  // +-inf for an axis-parallel ray
     const double dtx = std::abs(inv_dx), dty = std::abs(inv_dy);
     const double next_x = dx > 0 ? 1.0 : 0.0, next_y = dy > 0 ? 1.0 : 0.0;  // boundary ahead, from the cell corner
-    size_t cx = size_t(start.x()), cy = size_t(start.y());
-    double t = 0.0;
+    double t = t0;
     out[k] = max_m;
+    if (t >= tmax) continue;
+    size_t cx = size_t(start.x() + t * dx), cy = size_t(start.y() + t * dy);
     while (true) {
       // every point of a block (or cell) is at least its clearance from any obstacle: jump
       // that far; the block level first, as it is small enough to stay in cache
