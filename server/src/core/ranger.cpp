@@ -295,27 +295,28 @@ void Ranger::SetTargets(std::span<const RangeTarget> targets) {
   targets_.assign(targets.begin(), targets.end());
   start_.assign(size_t(bw_) * bh_ + 1, 0);
   auto bucket_of = [&](const Vec2& p) {
-    const Vec2 b = (p - grid_.origin_m) / bucket_m_;
-    const int bx = std::clamp(int(std::floor(b.x())), 0, bw_ - 1);
-    const int by = std::clamp(int(std::floor(b.y())), 0, bh_ - 1);
-    return size_t(by) * bw_ + bx;
+    return BucketIndex(p.y() - grid_.origin_m.y(), bh_) * bw_ + BucketIndex(p.x() - grid_.origin_m.x(), bw_);
   };
   // counting sort of the targets by bucket
-  std::vector<size_t> bucket(targets_.size());
-  for (size_t i = 0; i < targets_.size(); ++i) ++start_[(bucket[i] = bucket_of(targets_[i].center_m)) + 1];
+  bucket_.resize(targets_.size());
+  for (size_t i = 0; i < targets_.size(); ++i) ++start_[(bucket_[i] = bucket_of(targets_[i].center_m)) + 1];
   for (size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
   order_.resize(targets_.size());
-  std::vector<int> fill(start_.begin(), start_.end() - 1);
-  for (size_t i = 0; i < targets_.size(); ++i) order_[fill[bucket[i]]++] = int(i);
+  fill_.assign(start_.begin(), start_.end() - 1);
+  for (size_t i = 0; i < targets_.size(); ++i) order_[fill_[bucket_[i]]++] = int(i);
   bucketed_.resize(targets_.size());
   for (size_t k = 0; k < order_.size(); ++k) bucketed_[k] = targets_[order_[k]];
 }
 
-Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {
+int Ranger::BucketIndex(double offset_m, int count) const {
   // truncation for floor (a library call without SSE4.1): below 0 both clamp to bucket 0
-  auto index = [&](double v, int n) { return int(std::clamp(v / bucket_m_, 0.0, double(n - 1))); };
-  return {index(p.x() - grid_.origin_m.x() - reach, bw_), index(p.x() - grid_.origin_m.x() + reach, bw_),
-          index(p.y() - grid_.origin_m.y() - reach, bh_), index(p.y() - grid_.origin_m.y() + reach, bh_)};
+  return int(std::clamp(offset_m / bucket_m_, 0.0, double(count - 1)));
+}
+
+Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {
+  const Vec2 offset = p - grid_.origin_m;
+  return {BucketIndex(offset.x() - reach, bw_), BucketIndex(offset.x() + reach, bw_),
+          BucketIndex(offset.y() - reach, bh_), BucketIndex(offset.y() + reach, bh_)};
 }
 
 void Ranger::Nearby(const Vec2& p, double radius_m, int self, std::vector<int>& out) const {

@@ -42,6 +42,23 @@ uint64_t MortonKey(uint32_t x, uint32_t y) {
   return spread(x) | (spread(y) << 1);
 }
 
+// Keeps each robot's count of touching contacts: Box2D calls BeginContact when a contact
+// starts touching and EndContact when it stops or is destroyed touching. Robot bodies carry
+// their index + 1 as user data, the map 0.
+class TouchCounter final : public b2ContactListener {
+ public:
+  explicit TouchCounter(std::vector<int>& touching) : touching_(touching) {}
+  void BeginContact(b2Contact* contact) override { Count(contact, +1); }
+  void EndContact(b2Contact* contact) override { Count(contact, -1); }
+
+ private:
+  void Count(b2Contact* contact, int change) {
+    for (b2Fixture* f : {contact->GetFixtureA(), contact->GetFixtureB()})
+      if (const uintptr_t id = f->GetBody()->GetUserData().pointer) touching_[id - 1] += change;
+  }
+  std::vector<int>& touching_;
+};
+
 }  // namespace
 
 World::World(WorldDef def, uint64_t seed) : def_(std::move(def)) {
@@ -114,6 +131,11 @@ void World::BuildPhysics() {
   physics_ = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));
   // robots move well under a wall's thickness per substep: no time-of-impact sweeps needed
   physics_->SetContinuousPhysics(false);
+  // nothing applies forces (velocity follows the demands): no need to clear them each step
+  physics_->SetAutoClearForces(false);
+  touching_.assign(robots_.size(), 0);
+  touch_counter_ = std::make_unique<TouchCounter>(touching_);
+  physics_->SetContactListener(touch_counter_.get());
   const OccupancyGrid& g = def_.grid;
   // the map: one static body, occupied cells merged into rectangles, plus a frame outside
   b2BodyDef ground_def;
@@ -154,6 +176,7 @@ void World::BuildPhysics() {
     bd.type = b2_dynamicBody;
     bd.position = ToB2(r.position_m);
     bd.angle = float(r.angle_rad);
+    bd.userData.pointer = bodies_.size() + 1;
     b2Body* body = physics_->CreateBody(&bd);
     body->CreateFixture(&body_fixture);
     bodies_.push_back(body);
@@ -224,9 +247,7 @@ void World::Step() {
       const double step = def_.noise.drift_m_per_sqrt_m * std::sqrt(moved.norm());
       r.drift_m += step * Vec2(noise_rng_[i].Normal(), noise_rng_[i].Normal());
     }
-    r.stalled = false;
-    for (const b2ContactEdge* e = body->GetContactList(); e && !r.stalled; e = e->next)
-      r.stalled = e->contact->IsTouching();
+    r.stalled = touching_[i] > 0;
     task_.stalled_robot_ticks += r.stalled;
   }
   UpdateSensors();

@@ -80,6 +80,7 @@ class Ranger {
   double bucket_m_ = 5.5;
   int bw_ = 0, bh_ = 0;
   std::vector<int> start_, order_;
+  std::vector<int> bucket_, fill_;  // SetTargets' scratch: each target's bucket, the next free slots
   std::vector<RangeTarget> targets_;
   std::vector<RangeTarget> bucketed_;  // targets_[order_[k]] at k: a query reads whole rows of buckets in sequence
 
@@ -88,6 +89,8 @@ class Ranger {
     int x0, x1, y0, y1;
   };
   BucketSpan BucketsWithin(const Vec2& p, double reach) const;
+  // the robot bucket (of `count` along an axis) holding a point `offset_m` from the grid's origin
+  int BucketIndex(double offset_m, int count) const;
 };
 
 }  // namespace arena

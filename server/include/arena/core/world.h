@@ -15,6 +15,7 @@
 
 class b2World;
 class b2Body;
+class b2ContactListener;
 
 namespace arena {
 
@@ -93,6 +94,10 @@ class World {
   void UpdateTask();
 
   WorldDef def_;
+  // touching contacts per robot, counted as Box2D begins and ends them (the stall flags);
+  // the listener outlives the b2World, which reports to it until destroyed
+  std::vector<int> touching_;
+  std::unique_ptr<b2ContactListener> touch_counter_;
   std::unique_ptr<b2World> physics_;
   std::vector<b2Body*> bodies_;
   std::unique_ptr<Ranger> ranger_;
