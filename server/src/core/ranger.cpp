@@ -91,8 +91,8 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
   std::vector<int> fill(edge_start_.begin(), edge_start_.end() - 1);
   for (const auto& e : edges) edge_cells_[fill[e.first]++] = e.second;
 
-  bw_ = std::max(1, int(std::ceil(grid.width_m() / bucket_m_)));
-  bh_ = std::max(1, int(std::ceil(grid.height_m() / bucket_m_)));
+  bw_ = std::max(1, int(std::ceil(grid.width_m() / kBucket_m)));
+  bh_ = std::max(1, int(std::ceil(grid.height_m() / kBucket_m)));
 }
 
 double Ranger::CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const {
@@ -310,7 +310,7 @@ void Ranger::SetTargets(std::span<const RangeTarget> targets) {
 
 int Ranger::BucketIndex(double offset_m, int count) const {
   // truncation for floor (a library call without SSE4.1): below 0 both clamp to bucket 0
-  return int(std::clamp(offset_m / bucket_m_, 0.0, double(count - 1)));
+  return int(std::clamp(offset_m * (1.0 / kBucket_m), 0.0, double(count - 1)));
 }
 
 Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {

@@ -77,7 +77,7 @@ class Ranger {
   // robot buckets in counting-sort layout: bucket b holds order_[start_[b] .. start_[b+1]);
   // a little over the sonar's reach (5 m plus a robot's circumradius), so that a sonar query
   // visits at most 3 x 3 buckets
-  double bucket_m_ = 5.5;
+  static constexpr double kBucket_m = 5.5;
   int bw_ = 0, bh_ = 0;
   std::vector<int> start_, order_;
   std::vector<int> bucket_, fill_;  // SetTargets' scratch: each target's bucket, the next free slots
