@@ -1,6 +1,10 @@
 #include "arena/core/world.h"
 
+#include <box2d/box2d.h>
 #include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
 
 #include "arena/core/error.h"
 
@@ -231,6 +235,32 @@ TEST(World, SameSeedAndDemandsGiveTheSameStateHash) {
   const uint64_t a = run(4);
   EXPECT_EQ(a, run(4));
   EXPECT_NE(a, run(5));
+}
+
+
+TEST(World, BoxProfileClockIsNotRead) {
+  // world.cpp replaces Box2D's profiling timer, which Box2D's own step calls through its PLT:
+  // a step that spends 5 ms in a contact callback must still report no time
+  struct Slow : b2ContactListener {
+    void BeginContact(b2Contact*) override { std::this_thread::sleep_for(std::chrono::milliseconds(5)); }
+  } slow;
+  World world(Room("poses: [[10, 5, 0]]"), 1);  // links world.cpp, as every user of arena::core does
+  world.Step();
+  b2World physics(b2Vec2(0.0f, 0.0f));
+  physics.SetContactListener(&slow);
+  b2PolygonShape box;
+  box.SetAsBox(0.5f, 0.5f);
+  for (float x : {0.0f, 0.5f}) {
+    b2BodyDef bd;
+    bd.type = b2_dynamicBody;
+    bd.position.Set(x, 0.0f);
+    physics.CreateBody(&bd)->CreateFixture(&box, 1.0f);
+  }
+  const auto started = std::chrono::steady_clock::now();
+  physics.Step(0.1f, 8, 3);
+  ASSERT_GE(std::chrono::steady_clock::now() - started, std::chrono::milliseconds(5)) << "the contact began";
+  EXPECT_EQ(physics.GetProfile().step, 0.0f);
+  EXPECT_EQ(physics.GetProfile().collide, 0.0f);
 }
 
 }  // namespace

@@ -371,3 +371,13 @@ uint64_t World::StateHash() const {
 }
 
 }  // namespace arena
+
+// Box2D 2.4's profiling clock, replaced. b2World::Step and every island's solve time their
+// phases for b2World::GetProfile (7 gettimeofday calls per island, and every free robot is an
+// island): at 1,000 robots that was 12% of Box2D's step (bench/README.md), for figures Arena
+// never reads. Debian's libbox2d calls these through its PLT, so the executable's definitions
+// take their place (ELF symbol interposition, as for malloc); where they did not, only the speed
+// would differ. World.BoxProfileClockIsNotRead checks that they are in effect.
+b2Timer::b2Timer() : m_start_sec(0), m_start_usec(0) {}
+void b2Timer::Reset() {}
+float b2Timer::GetMilliseconds() const { return 0.0f; }
