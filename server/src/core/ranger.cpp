@@ -334,20 +334,28 @@ void Ranger::CastTargets(const Vec2& origin, std::span<const Vec2> dirs, int sel
   const double bound = half_side_m_ * std::numbers::sqrt2;
   const double reach = *std::ranges::max_element(range) + bound;
   const BucketSpan span = BucketsWithin(origin, reach);
+  // the targets within reach, gathered without a branch per target (which are near is
+  // unpredictable), then tested beam by beam
+  thread_local std::vector<int> near;
+  near.resize(targets_.size());
+  size_t count = 0;
   for (int by = span.y0; by <= span.y1; ++by)
     for (int k = start_[by * bw_ + span.x0]; k < start_[by * bw_ + span.x1 + 1]; ++k) {
-      const RangeTarget& t = bucketed_[k];
-      const Vec2 rel = t.center_m - origin;
-      if (rel.squaredNorm() > reach * reach || order_[k] == self) continue;
-      for (size_t b = 0; b < dirs.size(); ++b) {
-        // cheap reject with the square's bounding circle
-        const Vec2& dir = dirs[b];
-        const double along = rel.dot(dir);
-        const double across = rel.x() * dir.y() - rel.y() * dir.x();
-        if (std::abs(across) > bound || along < -bound || along - bound > range[b]) continue;
-        range[b] = std::min(range[b], RayHitsSquare(origin, dir, t.center_m, t.cos_a, t.sin_a, half_side_m_));
-      }
+      near[count] = k;
+      count += ((bucketed_[k].center_m - origin).squaredNorm() <= reach * reach) & (order_[k] != self);
     }
+  for (size_t n = 0; n < count; ++n) {
+    const RangeTarget& t = bucketed_[near[n]];
+    const Vec2 rel = t.center_m - origin;
+    for (size_t b = 0; b < dirs.size(); ++b) {
+      // cheap reject with the square's bounding circle
+      const Vec2& dir = dirs[b];
+      const double along = rel.dot(dir);
+      const double across = rel.x() * dir.y() - rel.y() * dir.x();
+      if (std::abs(across) > bound || along < -bound || along - bound > range[b]) continue;
+      range[b] = std::min(range[b], RayHitsSquare(origin, dir, t.center_m, t.cos_a, t.sin_a, half_side_m_));
+    }
+  }
 }
 
 }  // namespace arena
