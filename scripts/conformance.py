@@ -375,6 +375,17 @@ def accept_client(fs: FakeServer, proc: ClientProcess, res: Results, case: str) 
     return peer
 
 
+def accept_join(fs: FakeServer, proc: ClientProcess, res: Results, case: str) -> Optional[tuple[Peer, Join]]:
+    """Accepts the client, greets it in lockstep and reads its join: (peer, join), or None with
+    `case` failed."""
+    peer = accept_client(fs, proc, res, case)
+    if peer is None:
+        return None
+    peer.send(hello("lockstep", fs.udp_port))
+    join = await_join(peer, res, case=case)
+    return None if join is None else (peer, join)
+
+
 def expect_failure_exit(proc: ClientProcess, res: Results, case: str, if_hung: str, ok_format: str,
                         if_zero: str) -> None:
     """After a refusal the client must exit within 5 s, and with a non-zero status."""
@@ -605,12 +616,10 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
 def scenario_fatal_join(command: str, res: Results) -> None:
     """The join is refused with a fatal version_mismatch: the client must exit non-zero."""
     with client_under_test(command) as (fs, proc):
-        peer = accept_client(fs, proc, res, "fatal_error")
-        if peer is None:
+        joined = accept_join(fs, proc, res, "fatal_error")
+        if joined is None:
             return
-        peer.send(hello("lockstep", fs.udp_port))
-        if await_join(peer, res, case="fatal_error") is None:
-            return
+        peer, _ = joined
         peer.send(Error(code=ErrorCode.VERSION_MISMATCH, message="join.protocol: conformance refuses", fatal=True))
         peer.close()
         expect_failure_exit(proc, res, "fatal_error", "the client did not exit within 5 s of a fatal error",
@@ -621,12 +630,10 @@ def scenario_fatal_join(command: str, res: Results) -> None:
 def scenario_refused_join(command: str, res: Results) -> None:
     """The join is refused with a non-fatal robot_taken: the client may retry or give up, but must not hang."""
     with client_under_test(command) as (fs, proc):
-        peer = accept_client(fs, proc, res, "refused_join")
-        if peer is None:
+        joined = accept_join(fs, proc, res, "refused_join")
+        if joined is None:
             return
-        peer.send(hello("lockstep", fs.udp_port))
-        if await_join(peer, res, case="refused_join") is None:
-            return
+        peer, _ = joined
         peer.send(Error(code=ErrorCode.ROBOT_TAKEN, message="robot 0 is driven by another connection", robot=0,
                         fatal=False))
         kind, m = read_client(peer, 5.0)
@@ -744,13 +751,10 @@ def scenario_newer_minor(command: str, res: Results, unknown_type: bool) -> None
 def scenario_closed(command: str, res: Results) -> None:
     """The server closes the connection without end (a crash): the client should exit (advisory)."""
     with client_under_test(command) as (fs, proc):
-        peer = accept_client(fs, proc, res, "closed_without_end")
-        if peer is None:
+        joined = accept_join(fs, proc, res, "closed_without_end")
+        if joined is None:
             return
-        peer.send(hello("lockstep", fs.udp_port))
-        join = await_join(peer, res, case="closed_without_end")
-        if join is None:
-            return
+        peer, join = joined
         owned = claimed(join, list(range(8))) or [0]
         peer.send(Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5))
         world = World(owned, 0.5)

@@ -16,8 +16,8 @@ inline double WrapAngle(double a) {
   // (Sterbenz), so this is what std::remainder gives, cheaply
   const double b = a > 0 ? a - 2 * kPi : a + 2 * kPi;
   if (b > -kPi && b <= kPi) return b;
-  a = std::remainder(a, 2.0 * std::numbers::pi);
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
+  a = std::remainder(a, 2 * kPi);
+  return a <= -kPi ? a + 2 * kPi : a;
 }
 
 /// Unit vector for a heading in radians.
