@@ -13,7 +13,11 @@ option(ARENA_WITH_RENDER "Build arena::render (needs OpenCV)" ON)
 option(ARENA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARENA_BUILD_BENCH "Build the benchmarks" ON)
 
+option(ARENA_WERROR "Treat warnings in Arena's own code as errors" ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(ARENA_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 # Debian 12 packages: see scripts/setup for the list
 find_package(box2d 2.4 REQUIRED)

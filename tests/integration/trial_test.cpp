@@ -108,7 +108,9 @@ TEST_F(TrialTest, KillingTheLauncherLeavesNoProcessBehind) {
     ASSERT_TRUE(status);
     EXPECT_NE(*status, 0);
     ExpectNoProcessLeft(out);
-    if (signo != SIGKILL) EXPECT_TRUE(fs::exists(out / "metrics.json")) << "an interrupted trial still writes metrics";
+    if (signo != SIGKILL) {
+      EXPECT_TRUE(fs::exists(out / "metrics.json")) << "an interrupted trial still writes metrics";
+    }
   }
 }
 
