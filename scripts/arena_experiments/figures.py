@@ -46,6 +46,11 @@ def _size_colors(sizes):
     return {n: SIZE_CMAP(0.1 + 0.8 * i / (len(sizes) - 1)) for i, n in enumerate(sizes)}
 
 
+def world_name(world: str) -> str:
+    """The name a figure shows for a world: "easy" for "easy", "maps/easy.yaml" or any path to it."""
+    return os.path.splitext(os.path.basename(world))[0] if world.endswith(".yaml") else world
+
+
 def load_world(world: str, repo_root: str = REPO_ROOT) -> dict:
     """The world file's map image, scale and zones (for Figure 8)."""
     import yaml
@@ -90,13 +95,13 @@ def figure3(df, worlds, out_root, fdir) -> dict:
         ax.axis("off")
         row = pick_typical_trial(df, w, out_root)
         if row is None:
-            ax.text(0.5, 0.5, f"{w}: no Ant trial with a final.png", ha="center", va="center")
+            ax.text(0.5, 0.5, f"{world_name(w)}: no Ant trial with a final.png", ha="center", va="center")
             continue
         src = os.path.join(out_root, row["trial_dir"], "final.png")
         os.makedirs(fdir, exist_ok=True)
-        shutil.copyfile(src, os.path.join(fdir, f"fig3_{w}_final.png"))
+        shutil.copyfile(src, os.path.join(fdir, f"fig3_{world_name(w)}_final.png"))
         ax.imshow(mpimg.imread(src))
-        ax.set_title(f"{w}: Ant, {int(row['robots'])} robots, seed {int(row['seed'])}, "
+        ax.set_title(f"{world_name(w)}: Ant, {int(row['robots'])} robots, seed {int(row['seed'])}, "
                      f"deliveries: {int(row['deliveries'])}", fontsize=9)
         chosen[w] = {"trial_dir": row["trial_dir"], "robots": int(row["robots"]),
                      "seed": int(row["seed"]), "deliveries": int(row["deliveries"])}
@@ -117,7 +122,7 @@ def figure4(df, worlds, fdir) -> dict:
             m, s = g.mean(), g.std(ddof=1).fillna(0.0)
             ax.errorbar(m.index, m.values, yerr=s.values, label=CONTROLLER_LABEL[c], color=COLORS[c],
                         marker=MARKERS[c], capsize=4)
-        ax.set_title(w)
+        ax.set_title(world_name(w))
         ax.set_xlabel("robots")
         ax.set_xticks(sorted(d["robots"].dropna().unique()))
         ax.grid(alpha=0.3)
@@ -144,7 +149,7 @@ def figure5(df, worlds, fdir) -> dict:
                     ax.annotate(f"{k[x]}/{n[x]} reached", (x, m[x] if not math.isnan(m[x]) else 0),
                                 textcoords="offset points", xytext=(4, 6), fontsize=7,
                                 color=COLORS[c])
-        ax.set_title(w)
+        ax.set_title(world_name(w))
         ax.set_xlabel("robots")
         ax.set_xticks(sorted(d["robots"].dropna().unique()))
         ax.grid(alpha=0.3)
@@ -190,7 +195,7 @@ def figure6(df, worlds, fdir) -> dict:
     fig, axes = _panels(worlds)
     for ax, w in zip(axes, worlds):
         _by_noise(ax, d[d["world"] == w], "deliveries", sizes, colors)
-        ax.set_title(w)
+        ax.set_title(world_name(w))
     axes[0].set_ylabel("units delivered in the window (mean ± sd)")
     _legend_below(fig, axes[0])
     fig.suptitle("Figure 6: Ant's success vs localization noise and group size")
@@ -213,7 +218,7 @@ def figure7(df, worlds, fdir) -> dict:
         for ax, w in zip(axes[r], worlds):
             _by_noise(ax, d[d["world"] == w], col, sizes, colors)
             if r == 0:
-                ax.set_title(w)
+                ax.set_title(world_name(w))
             if r < len(rows) - 1:
                 ax.set_xlabel("")
         axes[r][0].set_ylabel(f"fraction of time\n{what}")
@@ -304,7 +309,7 @@ def figure8(df, worlds, out_root, fdir, chosen3: dict, radius=2.0, spacing=1.0,
             if best is not None:
                 crumbs, source = best
         if crumbs is None:
-            ax.set_title(f"{w}: no crumbs.json in any Ant trial", fontsize=9)
+            ax.set_title(f"{world_name(w)}: no crumbs.json in any Ant trial", fontsize=9)
             info[w] = {"crumbs": 0, "source": None}
             ax.set_axis_off()
             continue
@@ -319,7 +324,7 @@ def figure8(df, worlds, out_root, fdir, chosen3: dict, radius=2.0, spacing=1.0,
             cb.set_label("log(1 + crumbs within radius)")
         ax.set_xlim(wd["extent"][0], wd["extent"][1])
         ax.set_ylim(wd["extent"][2], wd["extent"][3])
-        ax.set_title(f"{w}: {len(crumbs)} crumbs (Ant, {source['robots']} robots, seed "
+        ax.set_title(f"{world_name(w)}: {len(crumbs)} crumbs (Ant, {source['robots']} robots, seed "
                      f"{source['seed']}); {spacing:g} m grid, {radius:g} m radius", fontsize=9)
         ax.set_xlabel("x, m")
         ax.set_ylabel("y, m")

@@ -1,9 +1,15 @@
-"""Figure 8's direction field and map placement on synthetic data."""
+"""Figure 8's direction field and map placement on synthetic data; every figure's titles."""
+import json
 import math
+import os
 
+import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 
-from arena_experiments.figures import _free_at, direction_field, load_world
+from arena_experiments import figures
+from arena_experiments.figures import _free_at, direction_field, load_world, world_name
+from conftest import REPO_ROOT
 
 
 def test_direction_field_mean_heading_and_radius():
@@ -37,3 +43,50 @@ def test_map_placement_image_top_is_plus_y():
     # boulder B5 is centred at (14.9, 25.9) (maps/README.md): occupied; its mirror in y is free
     assert not _free_at(wd, np.array([14.9]), np.array([25.9])).any()
     assert _free_at(wd, np.array([14.9]), np.array([33.33 - 25.9])).all()
+
+
+def test_world_name_is_the_stem_of_a_world_path():
+    assert world_name("easy") == "easy"
+    assert world_name("maps/hard.yaml") == "hard"
+    assert world_name(os.path.join(REPO_ROOT, "maps", "easy.yaml")) == "easy"
+
+
+def test_figure_titles_name_the_world_not_its_path(tmp_path, monkeypatch):
+    # worlds given as absolute paths, as a sweep over world files passes them
+    worlds = [os.path.join(REPO_ROOT, "maps", f"{w}.yaml") for w in ("easy", "hard")]
+    rows = []
+    for w in worlds:
+        for controller in ("random", "directed", "ant"):
+            for robots in (5, 10):
+                for seed in (1, 2):
+                    for noise in (0.0, 2.0):
+                        trial_dir = f"trials/{world_name(w)}_{controller}_{robots}_{seed}_{noise}"
+                        os.makedirs(tmp_path / trial_dir)
+                        plt.imsave(tmp_path / trial_dir / "final.png", np.zeros((8, 8, 3)))
+                        with open(tmp_path / trial_dir / "crumbs.json", "w") as f:
+                            json.dump([[5.0, 5.0, 0.5], [6.0, 5.5, 0.7]], f)
+                        rows.append({"world": w, "controller": controller, "robots": robots,
+                                     "seed": seed, "noise_variance": noise, "trial_dir": trial_dir,
+                                     "deliveries": robots + seed, "time_to_first_goal_s": 12.0,
+                                     "random_walk_fraction": 0.1,
+                                     "random_walk_frustration_fraction": 0.05,
+                                     "random_walk_no_crumbs_fraction": 0.05})
+    titles = {}
+    save = figures._save
+
+    def keep_titles(fig, fdir, name):
+        titles[name] = [fig.get_suptitle()] + [t for ax in fig.axes for t in
+                                                     [ax.get_title()] + [x.get_text() for x in ax.texts]]
+        return save(fig, fdir, name)
+
+    monkeypatch.setattr(figures, "_save", keep_titles)
+    out = figures.make_all(pd.DataFrame(rows), worlds, str(tmp_path))
+    assert set(titles) == {"fig3_screenshots", "fig4_deliveries", "fig5_first_goal",
+                           "fig6_noise_deliveries", "fig7_random_walk", "fig8_direction_field"}
+    for name, texts in titles.items():
+        for text in texts:
+            assert "/" not in text, (name, text)
+        panels = [t for t in texts if t.startswith(("easy", "hard"))]
+        assert len(panels) >= 2, (name, texts)
+    assert sorted(os.listdir(tmp_path / "figures")).count("fig3_easy_final.png") == 1
+    assert set(out["fig3"]["chosen"]) == set(worlds)

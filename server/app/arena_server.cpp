@@ -69,9 +69,7 @@ int main(int argc, char** argv) {
     }
     if (!screenshot.empty())
       hooks.on_end = [&](const arena::World& w, std::span<const arena::CrumbMark> crumbs) {
-        arena::SaveScreenshot(w, {.crumbs = crumbs, .caption = world_path + "  t=" + std::to_string(int(w.time_s())) +
-                                                               " s  deliveries=" + std::to_string(w.task().deliveries)},
-                              screenshot);
+        arena::SaveScreenshot(w, {.crumbs = crumbs, .caption = arena::FinalCaption(w)}, screenshot);
       };
 #else
     if (!video.empty() || !screenshot.empty())

@@ -3,3 +3,4 @@ arena_test(world_file_test SOURCES world_file_test.cpp LIBS arena::core LABELS c
 arena_test(ranger_test SOURCES ranger_test.cpp LIBS arena::core box2d::box2d LABELS core)
 arena_test(world_test SOURCES world_test.cpp LIBS arena::core box2d::box2d LABELS core)
 arena_test(rng_test SOURCES rng_test.cpp LIBS arena::core LABELS core)
+arena_test(draw_test SOURCES draw_test.cpp LIBS arena::core LABELS core)

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 
 #include "arena/core/canvas.h"
 #include "arena/core/world.h"
@@ -43,6 +44,17 @@ void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options) {
   }
   if (!options.caption.empty())
     canvas.Text(def.grid.origin_m + Vec2(0.3, def.grid.height_m() - 1.0), options.caption, {255, 255, 255});
+}
+
+std::string WorldName(const WorldDef& def) {
+  // the stem, so that a picture never shows the directory of the checkout it was made in
+  const std::string stem = std::filesystem::path(def.source).stem().string();
+  return stem.empty() ? def.source : stem;
+}
+
+std::string FinalCaption(const World& world) {
+  return WorldName(world.def()) + "  t=" + std::to_string(int(world.time_s())) +
+         " s  deliveries=" + std::to_string(world.task().deliveries);
 }
 
 }  // namespace arena

@@ -10,6 +10,7 @@
 namespace arena {
 
 class World;
+struct WorldDef;
 
 struct Color {
   uint8_t r, g, b;
@@ -45,5 +46,11 @@ struct DrawOptions {
 
 /// Draws the map, zones, crumbs, robots with their heading, and optional beams.
 void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options);
+
+/// The name a picture gives a world: its file's stem ("maps/easy.yaml" gives "easy"), never a path.
+std::string WorldName(const WorldDef& def);
+
+/// The caption of a run's final picture: the world's name, the simulated time and the deliveries.
+std::string FinalCaption(const World& world);
 
 }  // namespace arena
