@@ -102,7 +102,7 @@ def ray_backend(tasks: list[Task], address: str | None, run_kwargs: dict,
     except ImportError as e:
         raise BackendUnavailable(
             "--backend ray needs the 'ray' package, which is not installed in this venv: "
-            "/work/main/.venv/bin/pip install 'ray[default]'") from e
+            f"{sys.executable} -m pip install 'ray[default]'") from e
     env = {"PYTHONPATH": SCRIPTS_DIR + os.pathsep + os.environ.get("PYTHONPATH", "")}
     ray.init(address=address or None, ignore_reinit_error=True, runtime_env={"env_vars": env},
              log_to_driver=False)
@@ -141,7 +141,7 @@ def dask_backend(tasks: list[Task], address: str | None, jobs: int,
     except ImportError as e:
         raise BackendUnavailable(
             "--backend dask needs dask.distributed, which is not installed in this venv: "
-            "/work/main/.venv/bin/pip install 'dask[distributed]'") from e
+            f"{sys.executable} -m pip install 'dask[distributed]'") from e
     cluster = None
     if address:
         client = Client(address)

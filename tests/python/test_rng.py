@@ -3,8 +3,8 @@
 The reference values were printed by tests/python/cpp_reference/reference.cpp:
 
     g++ -std=c++20 -O1 -Iserver/include -Iprotocol/include -Iprotocol/src \\
-        tests/python/cpp_reference/reference.cpp build/protocol/libarena_protocol.a -o /tmp/reference
-    /tmp/reference rng SEED STREAM N    # per line: Next(), Uniform(-pi, pi), Normal() of three fresh generators
+        tests/python/cpp_reference/reference.cpp build/protocol/libarena_protocol.a -o build/reference
+    build/reference rng SEED STREAM N    # per line: Next(), Uniform(-pi, pi), Normal() of three fresh generators
 
 test_rng_matches_cpp_live builds that program and compares longer streams when a compiler is available.
 """
