@@ -47,7 +47,7 @@ def _size_colors(sizes):
 
 
 def world_name(world: str) -> str:
-    """The name a figure shows for a world: "easy" for "easy", "maps/easy.yaml" or any path to it."""
+    """A world as a figure names it: "easy" for "easy", "maps/easy.yaml" or any path to it."""
     return os.path.splitext(os.path.basename(world))[0] if world.endswith(".yaml") else world
 
 
@@ -95,7 +95,8 @@ def figure3(df, worlds, out_root, fdir) -> dict:
         ax.axis("off")
         row = pick_typical_trial(df, w, out_root)
         if row is None:
-            ax.text(0.5, 0.5, f"{world_name(w)}: no Ant trial with a final.png", ha="center", va="center")
+            ax.text(0.5, 0.5, f"{world_name(w)}: no Ant trial with a final.png", ha="center",
+                    va="center")
             continue
         src = os.path.join(out_root, row["trial_dir"], "final.png")
         os.makedirs(fdir, exist_ok=True)

@@ -75,8 +75,8 @@ def test_figure_titles_name_the_world_not_its_path(tmp_path, monkeypatch):
     save = figures._save
 
     def keep_titles(fig, fdir, name):
-        titles[name] = [fig.get_suptitle()] + [t for ax in fig.axes for t in
-                                                     [ax.get_title()] + [x.get_text() for x in ax.texts]]
+        titles[name] = [fig.get_suptitle()] + [
+            t for ax in fig.axes for t in [ax.get_title()] + [x.get_text() for x in ax.texts]]
         return save(fig, fdir, name)
 
     monkeypatch.setattr(figures, "_save", keep_titles)
