@@ -44,7 +44,9 @@ TEST(DrawWorld, FinalPictureTitleNamesTheWorldNotItsPath) {
   World world(ParseWorld(kWorld, ".", "some/checkout/maps/easy.yaml"), 1);
   for (int t = 0; t < 12; ++t) world.Step();
   TextCanvas canvas;
-  DrawWorld(world, canvas, {.caption = FinalCaption(world)});
+  DrawOptions options;
+  options.caption = FinalCaption(world);
+  DrawWorld(world, canvas, options);
   // the zone labels, then the caption last
   ASSERT_EQ(canvas.texts.size(), 3u);
   EXPECT_EQ(canvas.texts[0], "home");
