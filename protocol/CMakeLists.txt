@@ -7,6 +7,16 @@ add_library(arena_protocol STATIC
 )
 add_library(arena::protocol ALIAS arena_protocol)
 target_include_directories(arena_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(arena_protocol PRIVATE nlohmann_json::nlohmann_json)
+find_package(simdjson REQUIRED)
+target_link_libraries(arena_protocol PRIVATE nlohmann_json::nlohmann_json simdjson::simdjson)
 target_compile_features(arena_protocol PUBLIC cxx_std_20)
 set_target_properties(arena_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# the JSON benchmark (bench/json_bench.cpp): the codec against nlohmann-json and simdjson
+if(ARENA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(arena-json-bench ${PROJECT_SOURCE_DIR}/bench/json_bench.cpp)
+  target_include_directories(arena-json-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(arena-json-bench PRIVATE arena::protocol nlohmann_json::nlohmann_json simdjson::simdjson
+                                                 benchmark::benchmark)
+endif()

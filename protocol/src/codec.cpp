@@ -526,10 +526,7 @@ std::optional<DecodeError> ParseLine(std::string_view line, Parsed& parsed) {
     return DecodeError{ErrorCode::kLineTooLong, "line: " + std::to_string(line.size()) +
                                                     " bytes, the limit is " + std::to_string(kMaxLineBytes)};
   }
-  if (auto error = detail::ParseJson(line, parsed.tree)) {
-    return DecodeError{ErrorCode::kMalformedJson,
-                       "malformed JSON at byte " + std::to_string(error->byte) + ": " + error->what};
-  }
+  if (auto error = detail::ParseJson(line, parsed.tree)) return detail::ToDecodeError(*error, error->root_type);
   if (!parsed.tree.is_object()) {
     return DecodeError{ErrorCode::kMalformedJson,
                        std::string("expected a JSON object, got ") + parsed.tree.type_name()};

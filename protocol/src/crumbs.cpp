@@ -95,10 +95,7 @@ DecodeResult<CrumbDatagram> DecodeDatagram(std::string_view text) {
                                                       std::to_string(kMaxDatagramBytes)};
     }
     detail::Json tree;
-    if (auto error = detail::ParseJson(text, tree)) {
-      return DecodeError{ErrorCode::kMalformedJson, "datagram: malformed JSON at byte " +
-                                                        std::to_string(error->byte) + ": " + error->what};
-    }
+    if (auto error = detail::ParseJson(text, tree)) return detail::ToDecodeError(*error, "datagram", "datagram: ");
     if (!tree.is_object()) {
       return DecodeError{ErrorCode::kMalformedJson, "datagram: expected a JSON object"};
     }

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include <simdjson.h>
+
 namespace arena::protocol::detail {
 
 namespace {
@@ -54,7 +56,12 @@ class Parser {
   }
 
  private:
-  ParseError Error(std::string what) const { return ParseError{pos_, std::move(what)}; }
+  ParseError Error(std::string what) const {
+    ParseError e;
+    e.byte = pos_;
+    e.what = std::move(what);
+    return e;
+  }
 
   bool Fail(std::string what) {
     error_ = Error(std::move(what));
@@ -273,6 +280,131 @@ class Parser {
   ParseError error_;
 };
 
+// builds the tree as nlohmann's own DOM parser does, with three rules of the protocol on top:
+// nesting is bounded, "-0" stays a negative zero, and an overflowing number says where it was
+class TreeBuilder {
+ public:
+  TreeBuilder(Json& root, std::size_t size) : root_(root), size_(size) {}
+
+  bool null() { return Put(Json(nullptr)); }
+  bool boolean(bool b) { return Put(Json(b)); }
+  // nlohmann reads only tokens with a '-' as signed integers, so a signed 0 was "-0"
+  bool number_integer(std::int64_t v) { return v == 0 ? Put(Json(-0.0)) : Put(Json(v)); }
+  bool number_unsigned(std::uint64_t v) { return Put(Json(v)); }
+  bool number_float(double v, const std::string&) { return Put(Json(v)); }
+  bool string(std::string& s) {
+    if (stack_.size() == 1 && stack_.back().key == "type") type_ = s;
+    return Put(Json(std::move(s)));
+  }
+  bool binary(Json::binary_t&) { return false; }
+  bool start_object(std::size_t) { return Open(Json::object()); }
+  bool start_array(std::size_t) { return Open(Json::array()); }
+  bool key(std::string& k) {
+    stack_.back().key = k;
+    return true;
+  }
+  bool end_object() { return Close(); }
+  bool end_array() { return Close(); }
+
+  bool parse_error(std::size_t position, const std::string& last_token, const nlohmann::detail::exception& e) {
+    // the position counts the bytes read, the offending one included
+    error_.byte = position > 0 ? position - 1 : 0;
+    error_.root_type = type_;
+    if (e.id == 406) {
+      error_.overflow_path = Where();
+      error_.what = "number is not finite";
+    } else if (done_) {
+      error_.what = "unexpected bytes after the JSON value";
+    } else if (*error_.byte >= size_) {
+      if (last_token.starts_with('"')) {
+        error_.what = "unterminated string";
+      } else if (stack_.empty()) {
+        error_.what = size_ == 0 ? "empty line" : "no JSON value";
+      } else {
+        error_.what = stack_.back().node->is_array() ? "unterminated array" : "unterminated object";
+      }
+    } else {
+      // "[json.exception.parse_error.101] parse error at line 1, column 8: syntax error ..."
+      const std::string_view text = e.what();
+      const std::size_t column = text.find("column ");
+      const std::size_t colon = column == std::string_view::npos ? column : text.find(": ", column);
+      error_.what = colon == std::string_view::npos ? std::string(text) : std::string(text.substr(colon + 2));
+    }
+    return false;
+  }
+
+  ParseError& error() { return error_; }
+
+ private:
+  struct Frame {
+    Json* node;
+    std::string key;
+  };
+
+  Json* Slot() {
+    if (stack_.empty()) {
+      done_ = true;
+      return &root_;
+    }
+    Frame& top = stack_.back();
+    if (top.node->is_array()) {
+      top.node->push_back(nullptr);
+      return &top.node->back();
+    }
+    // a repeated key: the last one wins
+    return &(*top.node)[top.key];
+  }
+
+  bool Put(Json&& value) {
+    *Slot() = std::move(value);
+    return true;
+  }
+
+  bool Open(Json&& container) {
+    if (stack_.size() >= static_cast<std::size_t>(kMaxDepth)) {
+      error_.what = "nesting deeper than " + std::to_string(kMaxDepth);
+      error_.root_type = type_;
+      return false;
+    }
+    Json* slot = Slot();
+    *slot = std::move(container);
+    done_ = false;
+    stack_.push_back(Frame{slot, {}});
+    return true;
+  }
+
+  bool Close() {
+    stack_.pop_back();
+    done_ = stack_.empty();
+    return true;
+  }
+
+  // the path of the value being read, e.g. "crumbs[0].crumbs[2][3]"
+  std::string Where() const {
+    std::string s;
+    for (const Frame& f : stack_) {
+      if (f.node->is_array()) {
+        // an open container is the last element of its array; the failing value is not stored yet
+        const bool innermost = &f == &stack_.back();
+        s += '[';
+        AppendUint(s, innermost ? f.node->size() : f.node->size() - 1);
+        s += ']';
+      } else {
+        if (!s.empty()) s += '.';
+        s += f.key;
+      }
+    }
+    return s;
+  }
+
+  Json& root_;
+  std::size_t size_;
+  std::vector<Frame> stack_;
+  std::string type_;
+  bool done_ = false;
+  ParseError error_;
+};
+
 std::string_view TypeName(const Json& value) {
   switch (value.type()) {
     case Json::value_t::null: return "null";
@@ -418,9 +550,92 @@ std::size_t Utf8SequenceLength(std::string_view text, std::size_t pos) {
   return 0;
 }
 
-std::optional<ParseError> ParseJson(std::string_view text, Json& out) {
+std::optional<ParseError> ParseJsonHandWritten(std::string_view text, Json& out) {
   Parser parser(text);
   return parser.Run(out);
+}
+
+namespace {
+
+// simdjson's tree copied into nlohmann's, for the typed readers; simdjson bounds the depth
+Json ToTree(simdjson::dom::element e) {
+  switch (e.type()) {
+    case simdjson::dom::element_type::ARRAY: {
+      Json array = Json::array();
+      auto& items = array.get_ref<Json::array_t&>();
+      const simdjson::dom::array a = e.get_array().value_unsafe();
+      items.reserve(a.size());
+      for (const simdjson::dom::element item : a) items.push_back(ToTree(item));
+      return array;
+    }
+    case simdjson::dom::element_type::OBJECT: {
+      Json object = Json::object();
+      // a repeated key: the last one wins
+      const simdjson::dom::object o = e.get_object().value_unsafe();
+      for (const simdjson::dom::key_value_pair member : o) {
+        object[std::string(member.key)] = ToTree(member.value);
+      }
+      return object;
+    }
+    case simdjson::dom::element_type::INT64: {
+      // non-negative integers are unsigned, as nlohmann reads them
+      const std::int64_t v = e.get_int64().value_unsafe();
+      return v >= 0 ? Json(static_cast<std::uint64_t>(v)) : Json(v);
+    }
+    case simdjson::dom::element_type::UINT64: return Json(e.get_uint64().value_unsafe());
+    case simdjson::dom::element_type::DOUBLE: return Json(e.get_double().value_unsafe());
+    case simdjson::dom::element_type::STRING: return Json(std::string(e.get_string().value_unsafe()));
+    case simdjson::dom::element_type::BOOL: return Json(e.get_bool().value_unsafe());
+    case simdjson::dom::element_type::NULL_VALUE: break;
+  }
+  return Json(nullptr);
+}
+
+// simdjson reads "-0" as the integer 0; nlohmann's reader keeps the sign (a "-0" inside a string only costs time)
+bool HasMinusZero(std::string_view text) {
+  for (std::size_t i = text.find("-0"); i != std::string_view::npos; i = text.find("-0", i + 2)) {
+    const char next = i + 2 < text.size() ? text[i + 2] : ' ';
+    if (next != '.' && next != 'e' && next != 'E') return true;
+  }
+  return false;
+}
+
+std::optional<ParseError> ParseNlohmann(std::string_view text, Json& out) {
+  TreeBuilder builder(out, text.size());
+  if (Json::sax_parse(text.begin(), text.end(), &builder)) return std::nullopt;
+  return std::move(builder.error());
+}
+
+}  // namespace
+
+std::optional<ParseError> ParseJson(std::string_view text, Json& out) {
+  if (g_parser == 1) return ParseJsonHandWritten(text, out);
+  if (g_parser == 2) return ParseNlohmann(text, out);
+  // simdjson takes what is valid; what it refuses, nlohmann decides and explains
+  thread_local simdjson::dom::parser parser;
+  thread_local const bool ready = parser.allocate(kMaxLineBytes, kMaxDepth) == simdjson::SUCCESS;
+  if (ready && text.size() <= kMaxLineBytes && !HasMinusZero(text)) {
+    simdjson::dom::element root;
+    if (parser.parse(text.data(), text.size()).get(root) == simdjson::SUCCESS) {
+      out = ToTree(root);
+      return std::nullopt;
+    }
+  }
+  return ParseNlohmann(text, out);
+}
+
+DecodeError ToDecodeError(const ParseError& error, std::string_view root, std::string_view prefix) {
+  if (error.overflow_path) {
+    std::string where(root);
+    if (!where.empty() && !error.overflow_path->empty() && error.overflow_path->front() != '[') where += '.';
+    where += *error.overflow_path;
+    return DecodeError{ErrorCode::kBadField, where + ": " + error.what};
+  }
+  std::string message(prefix);
+  message += "malformed JSON";
+  if (error.byte) message += " at byte " + std::to_string(*error.byte);
+  message += ": " + error.what;
+  return DecodeError{ErrorCode::kMalformedJson, std::move(message)};
 }
 
 void AppendString(std::string& out, std::string_view s) {

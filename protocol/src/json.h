@@ -16,6 +16,7 @@
 
 #include "arena/protocol/crumbs.h"
 #include "arena/protocol/error.h"
+#include "arena/protocol/messages.h"
 
 namespace arena::protocol::detail {
 
@@ -43,12 +44,25 @@ std::size_t Utf8SequenceLength(std::string_view text, std::size_t pos);
 
 /// Where and why parsing failed.
 struct ParseError {
-  std::size_t byte = 0;
+  std::optional<std::size_t> byte;  ///< where it failed, when known
   std::string what;
+  /// Set when a number was too large for a double: where it was, e.g. "crumbs[0][3]".
+  std::optional<std::string> overflow_path;
+  /// The root object's "type", when it was read before the failure.
+  std::string root_type;
 };
 
 /// Parses exactly one JSON value (surrounding whitespace allowed) into out.
 std::optional<ParseError> ParseJson(std::string_view text, Json& out);
+
+/// The error a decoder reports for a failed parse: bad_field "<root>.<path>: ..." for an overflowing number, else "<prefix>malformed JSON ...".
+DecodeError ToDecodeError(const ParseError& error, std::string_view root, std::string_view prefix = {});
+
+/// The hand-written parser, for the benchmark only.
+std::optional<ParseError> ParseJsonHandWritten(std::string_view text, Json& out);
+
+/// Benchmark switch: ParseJson runs simdjson (0), the hand-written parser (1), nlohmann's SAX parser (2).
+inline int g_parser = 0;
 
 // writer
 

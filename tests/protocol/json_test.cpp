@@ -1,4 +1,4 @@
-// The internal JSON layer: our parser against nlohmann's as the oracle, and the writer.
+// The internal JSON layer: the parser (nlohmann's, with the protocol's rules) against plain nlohmann, and the writer.
 #include "json.h"
 
 #include <cmath>
@@ -50,11 +50,21 @@ TEST(JsonParse, RejectsWhatNlohmannRejects) {
   }
 }
 
-TEST(JsonParse, OverflowingNumbersBecomeInfinityUnderflowZero) {
-  EXPECT_EQ(MustParse("1e400").get<double>(), std::numeric_limits<double>::infinity());
-  EXPECT_EQ(MustParse("-1e400").get<double>(), -std::numeric_limits<double>::infinity());
-  EXPECT_EQ(MustParse("123456789e999999999999").get<double>(), std::numeric_limits<double>::infinity());
-  EXPECT_EQ(MustParse(std::string(400, '9')).get<double>(), std::numeric_limits<double>::infinity());
+// where an overflowing number was, or "(parsed)" when the text parses
+std::string OverflowPath(std::string_view text) {
+  Json out;
+  const auto error = ParseJson(text, out);
+  if (!error) return "(parsed)";
+  return error->overflow_path ? *error->overflow_path : "(other error: " + error->what + ")";
+}
+
+TEST(JsonParse, OverflowingNumbersSayWhereUnderflowIsZero) {
+  EXPECT_EQ(OverflowPath("1e400"), "");
+  EXPECT_EQ(OverflowPath("-1e400"), "");
+  EXPECT_EQ(OverflowPath("123456789e999999999999"), "");
+  EXPECT_EQ(OverflowPath(std::string(400, '9')), "");
+  EXPECT_EQ(OverflowPath("{\"a\":[1,{\"b\":-1e400}]}"), "a[1].b");
+  EXPECT_EQ(OverflowPath("[[0],[1,2,1e999]]"), "[1][2]");
   const double tiny = MustParse("1e-400").get<double>();
   EXPECT_EQ(tiny, 0.0);
   EXPECT_FALSE(std::signbit(tiny));
@@ -110,7 +120,7 @@ TEST(JsonParse, RandomBytesNeverCrashAndAgreeWithOracle) {
     for (int i = 0; i < n; ++i) text += alphabet[rng() % alphabet.size()];
     Json ours;
     const bool ok = !ParseJson(text, ours).has_value();
-    // nlohmann refuses overflowing numbers that we keep as infinity; skip those
+    // overflowing numbers: compared in OverflowingNumbersSayWhereUnderflowIsZero
     bool theirs_ok = false;
     try {
       const Json theirs = Json::parse(text);
@@ -196,15 +206,12 @@ TEST(JsonWrite, RandomStringsAlwaysGiveValidJson) {
     AppendString(s, raw);
     ASSERT_TRUE(Json::accept(s)) << s;
     ASSERT_TRUE(Parses(s));
-    // valid UTF-8 input comes back unchanged
+    // valid UTF-8 input comes back unchanged (nlohmann's strict writer is the oracle for valid)
     bool valid = true;
-    for (std::size_t i = 0; i < raw.size();) {
-      const std::size_t len = Utf8SequenceLength(raw, i);
-      if (len == 0) {
-        valid = false;
-        break;
-      }
-      i += len;
+    try {
+      (void)Json(raw).dump();
+    } catch (const Json::type_error&) {
+      valid = false;
     }
     if (valid) {
       EXPECT_EQ(MustParse(s).get<std::string>(), raw);
@@ -230,7 +237,7 @@ TEST(JsonRead, IntegersAcceptIntegralFloatsOnly) {
   EXPECT_THROW(ReadInt(MustParse("3.5"), p, 0, 10), Failure);
   EXPECT_THROW(ReadInt(MustParse("11"), p, 0, 10), Failure);
   EXPECT_THROW(ReadInt(MustParse("-1"), p, 0, 10), Failure);
-  EXPECT_THROW(ReadInt(MustParse("1e400"), p, 0, 10), Failure);
+  EXPECT_THROW(ReadInt(Json(std::numeric_limits<double>::infinity()), p, 0, 10), Failure);
   EXPECT_THROW(ReadInt(MustParse("18446744073709551615"), p, 0, INT64_MAX), Failure);
   EXPECT_THROW(ReadInt(MustParse("9.3e18"), p, INT64_MIN, INT64_MAX), Failure);
   EXPECT_THROW(ReadInt(MustParse("\"3\""), p, 0, 10), Failure);
