@@ -1,5 +1,6 @@
-// The per-tick messages through arena::protocol's codec and through the JSON libraries it could use
-// instead: nlohmann-json (the DOM writer, plain parse) and simdjson (DOM parser). Figures: bench/README.md.
+// The per-tick messages through arena::protocol's codec and through the JSON libraries directly:
+// nlohmann-json (its writer, its plain parser) and simdjson (DOM parser, fields read without a
+// nlohmann tree). Figures and the command: bench/README.md, "JSON codec".
 #include <array>
 #include <cmath>
 #include <random>
@@ -85,7 +86,8 @@ void Label(benchmark::State& state, const std::string& line) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * line.size()));
 }
 
-// decoding with the codec: parse into a tree, read the fields with per-field errors
+// decoding with the codec: DecodeClient takes the demand fast path; the general path parses into a
+// nlohmann tree and reads the fields with per-field errors
 
 void CodecDecodeDemand(benchmark::State& state) {
   const std::string& line = DemandLine(state.range(0) != 0);
@@ -94,14 +96,12 @@ void CodecDecodeDemand(benchmark::State& state) {
 }
 
 void CodecDecodeDemandTree(benchmark::State& state) {
-  detail::g_parser = static_cast<int>(state.range(1));
   const std::string& line = DemandLine(state.range(0) != 0);
   for (auto _ : state) benchmark::DoNotOptimize(detail::DecodeClientGeneralForTest(line));
   Label(state, line);
 }
 
 void CodecDecodeSensor(benchmark::State& state) {
-  detail::g_parser = static_cast<int>(state.range(1));
   const std::string& line = SensorLine(state.range(0) != 0);
   for (auto _ : state) benchmark::DoNotOptimize(DecodeServer(line));
   Label(state, line);
@@ -110,7 +110,6 @@ void CodecDecodeSensor(benchmark::State& state) {
 // the parse step alone, text to tree
 
 void ParseTreeCodec(benchmark::State& state) {
-  detail::g_parser = static_cast<int>(state.range(1));
   const std::string& line = state.range(0) != 0 ? SensorLine(true) : DemandLine(true);
   for (auto _ : state) {
     Json tree;
@@ -325,11 +324,11 @@ void NlohmannEncodeSensor(benchmark::State& state) {
 }
 
 BENCHMARK(CodecDecodeDemand)->ArgName("crumbs")->Arg(0)->Arg(1);
-BENCHMARK(CodecDecodeDemandTree)->ArgNames({"crumbs", "parser"})->ArgsProduct({{0, 1}, {0, 1, 2}});
+BENCHMARK(CodecDecodeDemandTree)->ArgName("crumbs")->Arg(0)->Arg(1);
 BENCHMARK(SimdjsonDecodeDemand)->ArgName("crumbs")->Arg(0)->Arg(1);
-BENCHMARK(CodecDecodeSensor)->ArgNames({"laser", "parser"})->ArgsProduct({{0, 1}, {0, 1, 2}});
+BENCHMARK(CodecDecodeSensor)->ArgName("laser")->Arg(0)->Arg(1);
 BENCHMARK(SimdjsonDecodeSensor)->ArgName("laser")->Arg(0)->Arg(1);
-BENCHMARK(ParseTreeCodec)->ArgNames({"sensor", "parser"})->ArgsProduct({{0, 1}, {0, 1, 2}});
+BENCHMARK(ParseTreeCodec)->ArgName("sensor")->Arg(0)->Arg(1);
 BENCHMARK(ParseTreeNlohmannPlain)->ArgName("sensor")->Arg(0)->Arg(1);
 BENCHMARK(CodecEncodeSensor)->ArgName("laser")->Arg(0)->Arg(1);
 BENCHMARK(NlohmannEncodeSensor)->ArgName("laser")->Arg(0)->Arg(1);

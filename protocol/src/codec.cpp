@@ -8,6 +8,8 @@
 #include <system_error>
 #include <utility>
 
+#include <simdjson.h>
+
 #include "codec_internal.h"
 #include "json.h"
 
@@ -416,103 +418,68 @@ Report DecodeReport(const Json& o, const Path& p) {
   return m;
 }
 
-// the demand fast path: a flat object of plain keys and scalar values, read in one pass
-// without building a tree; anything else returns false and the general decoder decides
-
-// index past a string of plain ASCII (no escapes, no control bytes) starting at a quote, or npos
-std::size_t ScanPlainString(std::string_view text, std::size_t pos) {
-  if (pos >= text.size() || text[pos] != '"') return std::string_view::npos;
-  for (std::size_t i = pos + 1; i < text.size(); ++i) {
-    const auto u = static_cast<unsigned char>(text[i]);
-    if (u == '"') return i + 1;
-    if (u == '\\' || u < 0x20 || u >= 0x80) return std::string_view::npos;
+// simdjson reads "-0" as the integer 0: the fast path reads "-0.0" instead, so that a speed keeps
+// its sign (a "-0" inside a string changes too, which no field of a flat demand can show)
+std::string_view MinusZeroAsDouble(std::string_view text, std::string& copy) {
+  std::size_t from = 0;
+  for (std::size_t i = text.find("-0"); i != std::string_view::npos; i = text.find("-0", i + 2)) {
+    const char next = i + 2 < text.size() ? text[i + 2] : ' ';
+    if (next == '.' || next == 'e' || next == 'E' || (next >= '0' && next <= '9')) continue;
+    copy.append(text.substr(from, i + 2 - from));
+    copy += ".0";
+    from = i + 2;
   }
-  return std::string_view::npos;
+  if (from == 0) return text;
+  copy.append(text.substr(from));
+  return copy;
 }
 
+// the demand fast path: the fields of a flat demand read straight from simdjson's tree, without
+// copying it into nlohmann's; anything else returns false and the general decoder decides
 bool FastDecodeDemand(std::string_view text, Demand& out) {
-  constexpr auto npos = std::string_view::npos;
   enum : unsigned { kType = 1, kRobot = 2, kTick = 4, kSpeed = 8, kTurn = 16, kAll = 31 };
+  std::string copy;
+  text = MinusZeroAsDouble(text, copy);
+  simdjson::dom::element root;
+  simdjson::dom::object object;
+  if (!detail::FastParse(text, root) || root.get_object().get(object) != simdjson::SUCCESS) return false;
   unsigned seen = 0;
-  std::size_t pos = detail::SkipWhitespace(text, 0);
-  if (pos >= text.size() || text[pos] != '{') return false;
-  pos = detail::SkipWhitespace(text, pos + 1);
-  while (true) {
-    // key
-    const std::size_t key_end = ScanPlainString(text, pos);
-    if (key_end == npos) return false;
-    const std::string_view key = text.substr(pos + 1, key_end - pos - 2);
-    pos = detail::SkipWhitespace(text, key_end);
-    if (pos >= text.size() || text[pos] != ':') return false;
-    pos = detail::SkipWhitespace(text, pos + 1);
-    if (pos >= text.size()) return false;
-
-    // value
+  for (const simdjson::dom::key_value_pair member : object) {
+    const std::string_view key = member.key;
     unsigned bit = 0;
     if (key == "type") bit = kType;
     else if (key == "robot") bit = kRobot;
     else if (key == "tick") bit = kTick;
     else if (key == "speed_mps") bit = kSpeed;
     else if (key == "turn_rate_radps") bit = kTurn;
-    if (bit != 0) {
-      if ((seen & bit) != 0) return false;
-      seen |= bit;
-    }
-    const char c = text[pos];
-    if (c == '"') {
-      const std::size_t end = ScanPlainString(text, pos);
-      if (end == npos) return false;
-      if (bit == kType) {
-        if (text.substr(pos, end - pos) != "\"demand\"") return false;
-      } else if (bit != 0) {
-        return false;
-      }
-      pos = end;
-    } else if (c == '-' || (c >= '0' && c <= '9')) {
-      bool integral = false;
-      const std::size_t end = detail::ScanNumber(text, pos, integral);
-      if (end == npos) return false;
-      const std::string_view token = text.substr(pos, end - pos);
-      if (bit == kRobot || bit == kTick) {
-        std::int64_t v = 0;
-        if (!integral || !detail::TokenToInt64(token, v) || v < 0) return false;
-        if (bit == kRobot) {
-          if (v > INT_MAX) return false;
-          out.robot = static_cast<int>(v);
-        } else {
-          out.tick = v;
-        }
-      } else if (bit == kSpeed || bit == kTurn) {
-        const double d = detail::TokenToDouble(token);
-        if (!std::isfinite(d)) return false;
-        (bit == kSpeed ? out.speed_mps : out.turn_rate_radps) = d;
-      } else if (bit == kType) {
-        return false;
-      }
-      pos = end;
-    } else if (bit == 0 && text.compare(pos, 4, "true") == 0) {
-      pos += 4;
-    } else if (bit == 0 && text.compare(pos, 5, "false") == 0) {
-      pos += 5;
-    } else if (bit == 0 && text.compare(pos, 4, "null") == 0) {
-      pos += 4;
-    } else {
+    // crumbs, even null ones, and nested values are for the general decoder; other unknown fields are ignored
+    else if (key == "crumbs" || member.value.is<simdjson::dom::array>() || member.value.is<simdjson::dom::object>())
       return false;
+    else continue;
+    // a repeated field: the general decoder takes the last one
+    if ((seen & bit) != 0) return false;
+    seen |= bit;
+    const simdjson::dom::element value = member.value;
+    std::string_view type;
+    std::int64_t integer = 0;
+    double number = 0.0;
+    switch (bit) {
+      case kType:
+        if (value.get_string().get(type) != simdjson::SUCCESS || type != "demand") return false;
+        break;
+      case kRobot:
+        if (value.get_int64().get(integer) != simdjson::SUCCESS || integer < 0 || integer > INT_MAX) return false;
+        out.robot = static_cast<int>(integer);
+        break;
+      case kTick:
+        if (value.get_int64().get(out.tick) != simdjson::SUCCESS || out.tick < 0) return false;
+        break;
+      default:
+        if (!value.is_number() || value.get_double().get(number) != simdjson::SUCCESS) return false;
+        (bit == kSpeed ? out.speed_mps : out.turn_rate_radps) = number;
     }
-    // crumbs, even null ones, are for the general decoder; other unknown fields are ignored
-    if (key == "crumbs") return false;
-
-    // separator
-    pos = detail::SkipWhitespace(text, pos);
-    if (pos >= text.size()) return false;
-    if (text[pos] == ',') {
-      pos = detail::SkipWhitespace(text, pos + 1);
-      continue;
-    }
-    if (text[pos] != '}') return false;
-    pos = detail::SkipWhitespace(text, pos + 1);
-    return pos == text.size() && seen == kAll;
   }
+  return seen == kAll;
 }
 
 // shared front half of both decoders: length, JSON, object, type

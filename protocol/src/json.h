@@ -1,8 +1,9 @@
 // Internal JSON layer: a strict parser into nlohmann::json, a compact writer, and typed field readers.
 //
-// The parser is our own (not nlohmann::json::parse) so that a number too large for a double
-// becomes +-inf in the tree and the field reader can say which field held it, and so that
-// nesting depth is bounded. Readers throw Failure; the public decoders catch it at the edge.
+// The parser is simdjson for valid text (measured: bench/README.md, "JSON codec") with nlohmann's
+// SAX parser behind it for what simdjson refuses: it bounds the depth, keeps "-0" a negative zero,
+// and says where a number too large for a double was, so the error can name the field. Readers
+// throw Failure; the public decoders catch it at the edge.
 #pragma once
 
 #include <cstddef>
@@ -18,29 +19,16 @@
 #include "arena/protocol/error.h"
 #include "arena/protocol/messages.h"
 
+namespace simdjson::dom {
+class element;
+}  // namespace simdjson::dom
+
 namespace arena::protocol::detail {
 
 using Json = nlohmann::json;
 
 /// Deepest nesting of arrays and objects the parser accepts.
 inline constexpr int kMaxDepth = 64;
-
-// scanning primitives, shared by the parser and the demand fast path
-
-/// Index of the first non-whitespace byte at or after pos.
-std::size_t SkipWhitespace(std::string_view text, std::size_t pos);
-
-/// Scans a JSON number starting at pos; returns the index past it, or npos when the grammar is broken; integral is set when it has no fraction or exponent.
-std::size_t ScanNumber(std::string_view text, std::size_t pos, bool& integral);
-
-/// Converts a scanned number token to the nearest double; overflow gives +-inf, underflow +-0.
-double TokenToDouble(std::string_view token);
-
-/// Converts a scanned integral token to int64; false when it does not fit.
-bool TokenToInt64(std::string_view token, std::int64_t& out);
-
-/// Length of the valid UTF-8 sequence at text[pos], or 0 when the bytes there are not valid UTF-8.
-std::size_t Utf8SequenceLength(std::string_view text, std::size_t pos);
 
 /// Where and why parsing failed.
 struct ParseError {
@@ -55,18 +43,15 @@ struct ParseError {
 /// Parses exactly one JSON value (surrounding whitespace allowed) into out.
 std::optional<ParseError> ParseJson(std::string_view text, Json& out);
 
+/// Parses valid JSON of at most kMaxLineBytes with simdjson (per thread); false when simdjson refuses it or it holds a "-0".
+bool FastParse(std::string_view text, simdjson::dom::element& root);
+
 /// The error a decoder reports for a failed parse: bad_field "<root>.<path>: ..." for an overflowing number, else "<prefix>malformed JSON ...".
 DecodeError ToDecodeError(const ParseError& error, std::string_view root, std::string_view prefix = {});
 
-/// The hand-written parser, for the benchmark only.
-std::optional<ParseError> ParseJsonHandWritten(std::string_view text, Json& out);
-
-/// Benchmark switch: ParseJson runs simdjson (0), the hand-written parser (1), nlohmann's SAX parser (2).
-inline int g_parser = 0;
-
 // writer
 
-/// Appends s as a quoted JSON string; control characters are escaped, invalid UTF-8 becomes U+FFFD.
+/// Appends s as a quoted JSON string (nlohmann's writer): control characters are escaped, invalid UTF-8 becomes U+FFFD.
 void AppendString(std::string& out, std::string_view s);
 
 /// Appends a double in shortest round-trip form; -0 as "-0.0"; non-finite values as null.

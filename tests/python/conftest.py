@@ -49,8 +49,9 @@ def _compile(tmp: Path, name: str, sources: list, libs: list, includes: list) ->
     for lib in libs:
         _need(lib)
     out = tmp / name
+    # arena_protocol parses with simdjson (Debian's shared library)
     cmd = [cxx, "-std=c++20", "-O2", *[f"-I{i}" for i in includes], *map(str, sources), *map(str, libs),
-           "-o", str(out)]
+           "-lsimdjson", "-o", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode != 0:
         pytest.skip(f"cannot build the C++ reference program {name}: {done.stderr[-500:]}")

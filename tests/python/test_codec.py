@@ -1,5 +1,5 @@
 """The codec against the golden cases (protocol/examples/cases.json), the worked examples of PROTOCOL.md, and the
-C++ library's exact bytes (number formatting, datagram layout, chunking)."""
+C++ library's output (its numbers, datagrams and chunks read back to the same values)."""
 from __future__ import annotations
 
 import json
@@ -112,7 +112,7 @@ def test_worked_example_attached_crumbs_equal_broadcast():
     assert demand.crumbs == sent
 
 
-# --- number formatting: exactly the C++ writer (std::to_chars) ---------------------------
+# --- numbers: shortest round trip both ways between the two writers ------------------------
 
 CPP_DOUBLES = [  # printed by tests/python/cpp_reference/reference.cpp ("doubles" mode) from build/protocol
     (0.1, "0.1"), (0.0001, "1e-04"), (1e-05, "1e-05"), (123.456, "123.456"), (1e+16, "1e+16"),
@@ -123,18 +123,23 @@ CPP_DOUBLES = [  # printed by tests/python/cpp_reference/reference.cpp ("doubles
 ]
 
 
+def same_double(a: float, b: float) -> bool:
+    return struct.pack("<d", a) == struct.pack("<d", b)
+
+
 @pytest.mark.parametrize("value,text", CPP_DOUBLES)
-def test_format_double_matches_cpp(value, text):
-    assert J.format_double(value) == text
-    assert float(text) == value
+def test_doubles_round_trip_both_ways(value, text):
+    assert same_double(J.parse(text), value)  # C++'s text reads back to the same bits here
+    assert same_double(J.parse(J.dumps(value)), value)  # and ours does too
+    assert J.dumps(value) == repr(value)  # in shortest round-trip form
 
 
-def test_format_double_non_finite_is_null():
-    assert J.format_double(float("nan")) == "null"
-    assert J.format_double(float("inf")) == "null"
+def test_non_finite_doubles_are_written_as_null():
+    assert J.dumps(float("nan")) == "null"
+    assert J.dumps({"a": [1.5, float("inf"), -float("inf")]}) == '{"a":[1.5,null,null]}'
 
 
-def test_format_double_matches_cpp_on_random_values(cpp_reference):
+def test_cpp_doubles_read_back_bit_for_bit_on_random_values(cpp_reference):
     rng = random.Random(11)
     values = []
     for _ in range(20000):
@@ -154,21 +159,23 @@ def test_format_double_matches_cpp_on_random_values(cpp_reference):
     bits = "\n".join("%016x" % struct.unpack("<Q", struct.pack("<d", v))[0] for v in values) + "\n"
     out = subprocess.run([str(cpp_reference), "doubles"], input=bits, capture_output=True, text=True,
                          check=True).stdout.splitlines()
-    mismatches = [(v, J.format_double(v), o) for v, o in zip(values, out) if J.format_double(v) != o]
+    assert len(out) == len(values)
+    mismatches = [(v, o) for v, o in zip(values, out) if not same_double(J.parse(o), v)]
     assert not mismatches[:5]
 
 
 # --- datagrams and chunking ------------------------------------------------------------------
 
-def test_encode_datagram_is_byte_identical_to_cpp():
+def test_encode_datagram_reads_back_and_reads_cpp_bytes():
     d = CrumbDatagram(run="20240513-101500-4f2a", sender=3, seq=7, part=0, parts=1,
                       crumbs=[Crumb(2.5, 2.5, 0.7853981633974483, 0.5), Crumb(3.12, 3.18, 0.81, 1.5),
                               Crumb(12.345678901234567, -0.0001, -3.141592653589793, 100.0)])
+    assert codec.decode_datagram(codec.encode_datagram(d).encode()) == d
     # the C++ EncodeDatagram of the same datagram (reference.cpp "chunk" mode)
-    assert codec.encode_datagram(d) == (
-        '{"type":"crumbs","v":1,"run":"20240513-101500-4f2a","sender":3,"seq":7,"part":0,"parts":1,'
-        '"crumbs":[[2.5,2.5,0.7853981633974483,0.5],[3.12,3.18,0.81,1.5],'
-        '[12.345678901234567,-1e-04,-3.141592653589793,100]]}')
+    cpp = ('{"type":"crumbs","v":1,"run":"20240513-101500-4f2a","sender":3,"seq":7,"part":0,"parts":1,'
+           '"crumbs":[[2.5,2.5,0.7853981633974483,0.5],[3.12,3.18,0.81,1.5],'
+           '[12.345678901234567,-1e-04,-3.141592653589793,100]]}')
+    assert codec.decode_datagram(cpp.encode()) == d
 
 
 def random_crumbs(rng: random.Random, n: int, rounded: bool = False):
@@ -210,7 +217,7 @@ def test_chunking_seq_wraps_and_too_small_raises():
         codec.chunk_crumbs("r", 0, 0, [Crumb(1.0, 2.0, 3.0, 4.0)], max_bytes=60)
 
 
-def test_chunking_matches_cpp(cpp_reference):
+def test_chunking_agrees_with_cpp(cpp_reference):
     rng = random.Random(5)
     for trial in range(25):
         crumbs = random_crumbs(rng, rng.randint(1, 160), rounded=trial % 3 == 0)
@@ -220,8 +227,14 @@ def test_chunking_matches_cpp(cpp_reference):
                          for c in crumbs)
         cpp = subprocess.run([str(cpp_reference), "chunk", run, str(sender), str(seq), str(limit)], input=bits,
                              capture_output=True, text=True, check=True).stdout.splitlines()
-        py = [codec.encode_datagram(d) for d in codec.chunk_crumbs(run, sender, seq, crumbs, limit)]
-        assert py == cpp, f"trial {trial}"
+        py = codec.chunk_crumbs(run, sender, seq, crumbs, limit)
+        # both split the same trail, in order, into numbered chunks that fit; Python reads C++'s chunks
+        for chunks in ([codec.decode_datagram(line.encode()) for line in cpp], py):
+            assert [c for d in chunks for c in d.crumbs] == crumbs, f"trial {trial}"
+            assert [d.seq for d in chunks] == [(seq + i) & 0xFFFFFFFF for i in range(len(chunks))]
+            assert [(d.part, d.parts, d.run, d.sender) for d in chunks] == \
+                [(i, len(chunks), run, sender) for i in range(len(chunks))]
+        assert all(len(codec.encode_datagram(d).encode()) <= limit for d in py), f"trial {trial}"
 
 
 def test_datagram_limits():

@@ -3,8 +3,8 @@
 The parser is the standard library's, wrapped so that it behaves like the C++ reference (protocol/src/json.cpp):
 ``NaN``/``Infinity`` are malformed, lone surrogates are malformed, nesting is bounded at 64, a number too large for a
 double becomes +-inf (so the field reader can name the field), and integers keep their exact value only within the
-int64/uint64 range.  The writer formats doubles exactly as C++ ``std::to_chars`` does (shortest round trip, fixed or
-scientific, whichever is shorter), so datagrams are byte-identical to the C++ library's.
+int64/uint64 range.  The writer is the standard library's: doubles in shortest round-trip form, as PROTOCOL.md asks;
+the bytes may differ from the C++ writer's (``5.0`` for ``5``), which the protocol allows.
 """
 from __future__ import annotations
 
@@ -116,98 +116,28 @@ def decode_utf8(data: bytes, what: str = "") -> str:
 
 # writer
 
-def format_double(value: float) -> str:
-    """Formats a double like C++ ``std::to_chars(double)``: the fewest characters that round-trip, in fixed or
-    scientific notation (at least two exponent digits), fixed on a tie, and among equally short forms the one
-    closest to the value (so integral values print exactly); ``-0`` as
-    ``"-0.0"`` and non-finite values as ``null`` (as the C++ writer does)."""
-    if value != value or value in (math.inf, -math.inf):
-        return "null"
-    if value == 0.0:
-        return "-0.0" if math.copysign(1.0, value) < 0 else "0"
-    text = repr(float(value))
-    sign = ""
-    if text[0] == "-":
-        sign, text = "-", text[1:]
-    mantissa, _, exp_text = text.partition("e")
-    exponent = int(exp_text) if exp_text else 0
-    whole, _, fraction = mantissa.partition(".")
-    if fraction == "0":
-        fraction = ""
-    digits = (whole + fraction).lstrip("0")
-    power = exponent - len(fraction)  # value = int(digits) * 10**power
-    stripped = digits.rstrip("0")
-    power += len(digits) - len(stripped)
-    digits = stripped
-    n = len(digits)
-    # scientific: d[.ddd]e+XX
-    sci_exp = power + n - 1
-    sci = digits[0] + ("." + digits[1:] if n > 1 else "") + "e" + ("-" if sci_exp < 0 else "+") + \
-        f"{abs(sci_exp):02d}"
-    # fixed
-    if power >= 0:
-        # an integral value: of the fixed forms that round-trip, to_chars picks the one closest to the value,
-        # which is its exact decimal expansion (e.g. 2**60 is 1152921504606846976, not ...847000)
-        fixed = str(int(abs(value)))
-    elif -power < n:
-        fixed = digits[: n + power] + "." + digits[n + power:]
-    else:
-        fixed = "0." + "0" * (-power - n) + digits
-    return sign + (fixed if len(fixed) <= len(sci) else sci)
+def _finite_or_none(value: Any) -> Any:
+    if type(value) is float and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
 
 
 def format_string(text: str) -> str:
-    """Quotes a string as the C++ writer does: escapes '"', '\\' and control characters, keeps other UTF-8."""
+    """Quotes a string: escapes '"', '\\' and control characters, keeps other UTF-8."""
     return json.dumps(text, ensure_ascii=False)
 
 
 def dumps(value: Any) -> str:
-    """Writes a JSON value compactly: floats via format_double, ints as integers, dicts in insertion order."""
-    out: List[str] = []
-    _write(value, out)
-    return "".join(out)
-
-
-def _write(value: Any, out: List[str]) -> None:
-    t = type(value)
-    if t is float:
-        out.append(format_double(value))
-    elif t is bool:
-        out.append("true" if value else "false")
-    elif t is int:
-        out.append(str(value))
-    elif t is str:
-        out.append(format_string(value))
-    elif value is None:
-        out.append("null")
-    elif t is dict:
-        out.append("{")
-        first = True
-        for k, v in value.items():
-            if not first:
-                out.append(",")
-            first = False
-            out.append(format_string(k))
-            out.append(":")
-            _write(v, out)
-        out.append("}")
-    elif isinstance(value, (list, tuple)):
-        out.append("[")
-        first = True
-        for v in value:
-            if not first:
-                out.append(",")
-            first = False
-            _write(v, out)
-        out.append("]")
-    elif isinstance(value, bool):
-        out.append("true" if value else "false")
-    elif isinstance(value, int):
-        out.append(str(int(value)))
-    elif isinstance(value, float):
-        out.append(format_double(float(value)))
-    else:
-        raise TypeError(f"cannot write {t.__name__} as JSON")
+    """Writes a JSON value compactly (doubles in shortest round-trip form, Python's repr); non-finite floats as
+    null, as the C++ writer does."""
+    try:
+        return json.dumps(value, ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+    except ValueError:
+        return json.dumps(_finite_or_none(value), ensure_ascii=False, allow_nan=False, separators=(",", ":"))
 
 
 # typed readers (paths are strings such as "demand.crumbs[1].seq")
@@ -261,7 +191,7 @@ def _number_text(value: Any) -> str:
             return "nan"
         if math.isinf(value):
             return "inf" if value > 0 else "-inf"
-        return format_double(value)
+        return repr(value)
     return str(value)
 
 
@@ -373,4 +303,4 @@ def read_datagram_id(value: Any, path: str) -> tuple:
     return (read_robot_id(pair[0], f"{path}[0]"), read_int(pair[1], f"{path}[1]", 0, UINT32_MAX))
 
 
-__all__: Sequence[str] = ["parse", "dumps", "format_double", "format_string", "decode_utf8", "MAX_DEPTH"]
+__all__: Sequence[str] = ["parse", "dumps", "format_string", "decode_utf8", "MAX_DEPTH"]

@@ -2,7 +2,7 @@
 
 Decoders raise :class:`~arena_client.errors.DecodeError` whose ``code`` is a protocol error code and whose
 message names the field (e.g. ``demand.crumbs[0].sender``).  Encoders write compact JSON in the C++ field order
-with doubles in shortest round-trip form, so a datagram encodes to the same bytes in both languages.
+with doubles in shortest round-trip form (the bytes may differ from the C++ encoder's; the decoded values do not).
 """
 from __future__ import annotations
 
@@ -25,19 +25,18 @@ def encode(message: Union[ServerMessage, ClientMessage]) -> str:
 
 
 def encode_datagram(datagram: CrumbDatagram) -> str:
-    """Encodes a crumb datagram as compact JSON text without a terminator (byte-identical to the C++ encoder)."""
+    """Encodes a crumb datagram as compact JSON text without a terminator."""
     return J.dumps(datagram.to_wire())
 
 
 def _crumb_bytes(crumb: Crumb) -> int:
-    f = J.format_double
-    return len(f(crumb[0])) + len(f(crumb[1])) + len(f(crumb[2])) + len(f(crumb[3])) + 5
+    return len(J.dumps(list(crumb)))
 
 
 def chunk_crumbs(run: str, sender: int, first_seq: int, crumbs: Sequence[Crumb],
                  max_bytes: int = MAX_DATAGRAM_BYTES) -> List[CrumbDatagram]:
     """Splits crumbs, in order, into datagrams with seq first_seq, first_seq + 1, ... that each encode to at most
-    `max_bytes` (the C++ ``ChunkCrumbs``: the same greedy fill, so the same chunks); an empty list gives none.
+    `max_bytes` (the greedy fill of the C++ ``ChunkCrumbs``, measured with this encoder); an empty list gives none.
 
     Raises ValueError when `max_bytes` cannot hold even one crumb.
     """
