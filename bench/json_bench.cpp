@@ -1,15 +1,15 @@
 // The per-tick messages through arena::protocol's codec and through the JSON libraries directly:
 // nlohmann-json (its writer, its plain parser) and simdjson (DOM parser, fields read without a
 // nlohmann tree). Figures and the command: bench/README.md, "JSON codec".
+#include <benchmark/benchmark.h>
+#include <simdjson.h>
+
 #include <array>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
-#include <nlohmann/json.hpp>
-#include <simdjson.h>
 
 #include "arena/protocol/codec.h"
 #include "arena/protocol/crumbs.h"
@@ -203,17 +203,17 @@ bool SimdSensor(std::string_view line, Sensor& s) {
   simdjson::dom::object o;
   if (Simd().parse(line.data(), line.size()).get(o)) return false;
   std::int64_t robot = 0, deliveries = 0;
-  if (o["robot"].get_int64().get(robot) || o["tick"].get_int64().get(s.tick) || o["time_s"].get_double().get(s.time_s) ||
-      o["loaded"].get_bool().get(s.loaded) || o["stalled"].get_bool().get(s.stalled) ||
-      o["deliveries"].get_int64().get(deliveries)) {
+  if (o["robot"].get_int64().get(robot) || o["tick"].get_int64().get(s.tick) ||
+      o["time_s"].get_double().get(s.time_s) || o["loaded"].get_bool().get(s.loaded) ||
+      o["stalled"].get_bool().get(s.stalled) || o["deliveries"].get_int64().get(deliveries)) {
     return false;
   }
   s.robot = static_cast<int>(robot);
   s.deliveries = static_cast<int>(deliveries);
-  for (auto [key, field] : {std::pair{"heading_rad", &s.heading_rad}, std::pair{"speed_mps", &s.speed_mps},
-                            std::pair{"turn_rate_radps", &s.turn_rate_radps},
-                            std::pair{"home_bearing_rad", &s.home_bearing_rad},
-                            std::pair{"goal_bearing_rad", &s.goal_bearing_rad}}) {
+  for (auto [key, field] :
+       {std::pair{"heading_rad", &s.heading_rad}, std::pair{"speed_mps", &s.speed_mps},
+        std::pair{"turn_rate_radps", &s.turn_rate_radps}, std::pair{"home_bearing_rad", &s.home_bearing_rad},
+        std::pair{"goal_bearing_rad", &s.goal_bearing_rad}}) {
     double v = 0;
     if (o[key].get_double().get(v) == simdjson::SUCCESS) *field = v;
   }
