@@ -25,7 +25,10 @@ if(ARENA_WITH_RENDER)
 endif()
 
 # arena::net: sessions, ticks and the crumb channel over Boost.Asio
-add_library(arena_net src/net/server.cpp src/net/session.cpp)
+add_library(arena_net
+  src/net/server.cpp src/net/client_messages.cpp src/net/session.cpp src/net/connection_registry.cpp
+  src/net/lockstep_barrier.cpp src/net/tick_clock.cpp src/net/crumb_relay.cpp src/net/sensor_message.cpp
+  src/net/metrics_writer.cpp)
 add_library(arena::net ALIAS arena_net)
 target_include_directories(arena_net PUBLIC include)
 target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE Boost::headers spdlog::spdlog

@@ -1,0 +1,72 @@
+#pragma once
+// The server's side of the crumb channel (PROTOCOL.md, sections 9 and 10): every datagram of
+// the run kept once by id, the lockstep due sets announced with demands, fetch replies, and
+// the crumbs alive for the pictures.
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <set>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "arena/core/canvas.h"
+#include "arena/protocol/crumbs.h"
+#include "arena/protocol/messages.h"
+
+namespace arena::net {
+
+/// Counters the relay keeps for the metrics.
+struct CrumbStats {
+  uint64_t datagrams_heard = 0;  ///< well-formed datagrams of this run heard on UDP
+  uint64_t crumbs = 0;           ///< crumbs in the stored datagrams
+  uint64_t malformed = 0;        ///< UDP payloads that did not decode
+  uint64_t foreign = 0;          ///< datagrams of another run
+  uint64_t rejected_copies = 0;  ///< announced copies refused (wrong run or sender, announced twice, differs)
+  uint64_t fetches = 0;          ///< fetch requests answered
+};
+
+class CrumbRelay {
+ public:
+  explicit CrumbRelay(std::string run_id);
+
+  /// Takes one UDP payload: stored if it is a well-formed datagram of this run, else counted.
+  void Hear(std::string_view payload);
+
+  /// Takes the copies a lockstep demand of robot announces: each becomes due next tick
+  /// unless it names another run or sender, was announced before, or differs from the copy kept.
+  void Announce(int robot, std::vector<protocol::CrumbDatagram> copies);
+
+  /// Makes the datagrams announced since the last call due, in canonical (id) order.
+  void AdvanceDue();
+
+  /// The datagrams due this tick, in canonical order.
+  std::span<const protocol::DatagramId> due() const { return due_now_; }
+
+  /// As many of the requested datagrams as fit in one line; the client asks again for the rest.
+  protocol::Datagrams Fetch(std::span<const protocol::DatagramId> ids);
+
+  /// The crumbs received within lifetime_s before now_s (paper, section 4); valid until the next call.
+  std::span<const CrumbMark> LiveCrumbs(double now_s, double lifetime_s);
+
+  size_t stored() const { return store_.size(); }
+  const CrumbStats& stats() const { return stats_; }
+
+ private:
+  void Store(protocol::CrumbDatagram datagram);
+
+  struct Drawn {
+    CrumbMark mark;
+    double time_s;
+  };
+  std::string run_id_;
+  std::map<protocol::DatagramId, protocol::CrumbDatagram> store_;
+  std::set<protocol::DatagramId> announced_;
+  std::vector<protocol::DatagramId> due_now_, due_next_;
+  std::deque<Drawn> drawn_;
+  std::vector<CrumbMark> live_marks_;
+  CrumbStats stats_;
+};
+
+}  // namespace arena::net

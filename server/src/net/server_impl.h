@@ -1,0 +1,82 @@
+#pragma once
+// Server's parts and the state of the run they share; server.cpp runs the run (start, ticks,
+// end), client_messages.cpp answers what controllers send.
+// clang-format off
+#include <utility>  // boost 1.74 asio needs std::exchange declared first
+#include <boost/asio.hpp>
+// clang-format on
+
+#include <array>
+#include <chrono>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "arena/core/world.h"
+#include "arena/net/server.h"
+#include "connection_registry.h"
+#include "crumb_relay.h"
+#include "lockstep_barrier.h"
+#include "session.h"
+#include "tick_clock.h"
+
+namespace arena::net {
+
+// the composition: the run's life (start, ticks, end) and the dispatch of client messages
+// to the parts that own them
+struct Server::Impl : SessionHost {
+  using Clock = std::chrono::steady_clock;
+
+  Impl(WorldDef def, ServerOptions options, ServerHooks hooks);
+
+  // the run (server.cpp)
+  void Begin();
+  void StartTicks();
+  void AwaitDemands();
+  void AdvanceWhenAnswered();
+  void Advance();
+  void StepAndPublish();
+  void PrintProgress();
+  void Publish();
+  std::span<const CrumbMark> LiveCrumbs();
+  void Break(int robot, const std::string& reason);
+  void End(const std::string& reason);
+  void WriteOutputs();
+  void Accept();
+  std::string HelloLine() const;
+  void ReceiveCrumb();
+
+  // client messages (client_messages.cpp)
+  void OnMessage(Session& session, protocol::ClientMessage message) override;
+  void OnClosed(Session& s) override;
+  double RateClockSeconds() const override { return world.time_s(); }
+  void Handle(Session& s, protocol::Join& join);
+  void Handle(Session& s, protocol::Demand& d);
+  void Handle(Session& s, protocol::Fetch& f);
+  void Handle(Session& s, protocol::Report& r);
+  void Handle(Session& s, protocol::Bye&);
+  bool CheckOwner(Session& s, int robot);
+
+  static constexpr size_t kMaxFreeListed = 1000;
+  boost::asio::io_context io;
+  World world;
+  ServerOptions opt;  // run_id filled in, wait_for clamped to the robot count
+  ServerHooks hooks;
+  boost::asio::ip::tcp::acceptor acceptor;
+  boost::asio::ip::udp::socket crumb_socket;
+  boost::asio::signal_set signals;
+  boost::asio::steady_timer start_timer, linger_timer;
+  TickClock clock;
+  LockstepBarrier barrier;
+  ConnectionRegistry registry;
+  CrumbRelay relay;
+  bool started = false, ended = false;
+  std::string end_reason;
+  Clock::time_point run_start, wall_end;
+  std::optional<int> deliveries_at_first_goal;
+  boost::asio::ip::udp::endpoint udp_sender;
+  std::array<char, 65536> udp_buffer;
+  uint16_t crumb_port = 0;  // the bound UDP port (kept: the socket closes at the end)
+};
+
+}  // namespace arena::net

@@ -1,0 +1,88 @@
+#include "crumb_relay.h"
+
+#include <gtest/gtest.h>
+
+#include "arena/protocol/codec.h"
+
+namespace arena::net {
+namespace {
+
+using protocol::Crumb;
+using protocol::CrumbDatagram;
+using protocol::DatagramId;
+
+CrumbDatagram Datagram(const std::string& run, int sender, uint32_t seq, std::vector<Crumb> crumbs = {{1, 2, 0.5, 0}}) {
+  return CrumbDatagram{run, sender, seq, 0, 1, std::move(crumbs)};
+}
+
+TEST(CrumbRelay, StoresDatagramsOfItsRunAndCountsTheRest) {
+  CrumbRelay relay("run1");
+  relay.Hear(protocol::EncodeDatagram(Datagram("run1", 0, 0)));
+  relay.Hear(protocol::EncodeDatagram(Datagram("other", 0, 1)));
+  relay.Hear("{not json");
+  relay.Hear(protocol::EncodeDatagram(Datagram("run1", 0, 0)));  // a second copy is heard, kept once
+  EXPECT_EQ(relay.stored(), 1u);
+  EXPECT_EQ(relay.stats().datagrams_heard, 2u);
+  EXPECT_EQ(relay.stats().foreign, 1u);
+  EXPECT_EQ(relay.stats().malformed, 1u);
+  EXPECT_EQ(relay.stats().crumbs, 1u);
+}
+
+TEST(CrumbRelay, AnnouncedCopiesBecomeDueNextTickInIdOrder) {
+  CrumbRelay relay("r");
+  relay.Announce(2, {Datagram("r", 2, 5), Datagram("r", 2, 4)});
+  relay.Announce(1, {Datagram("r", 1, 9)});
+  EXPECT_TRUE(relay.due().empty()) << "nothing is due before the tick advances";
+  relay.AdvanceDue();
+  const std::vector<DatagramId> want = {{1, 9}, {2, 4}, {2, 5}};
+  EXPECT_EQ(std::vector<DatagramId>(relay.due().begin(), relay.due().end()), want);
+  relay.AdvanceDue();
+  EXPECT_TRUE(relay.due().empty()) << "a due set lasts one tick";
+  EXPECT_EQ(relay.stored(), 3u);
+}
+
+TEST(CrumbRelay, RefusesCopiesThatAreNotTheSendersOwnFirstVersion) {
+  CrumbRelay relay("r");
+  relay.Hear(protocol::EncodeDatagram(Datagram("r", 0, 1, {{5, 5, 0, 0}})));
+  relay.Announce(0, {Datagram("x", 0, 0)});                  // another run
+  relay.Announce(0, {Datagram("r", 3, 0)});                  // another robot's id
+  relay.Announce(0, {Datagram("r", 0, 1, {{6, 6, 0, 0}})});  // differs from the copy heard first
+  relay.Announce(0, {Datagram("r", 0, 2)});
+  relay.Announce(0, {Datagram("r", 0, 2)});  // announced twice
+  EXPECT_EQ(relay.stats().rejected_copies, 4u);
+  relay.AdvanceDue();
+  EXPECT_EQ(std::vector<DatagramId>(relay.due().begin(), relay.due().end()), (std::vector<DatagramId>{{0, 2}}));
+  // the same version as the one heard is accepted
+  relay.Announce(0, {Datagram("r", 0, 1, {{5, 5, 0, 0}})});
+  EXPECT_EQ(relay.stats().rejected_copies, 4u);
+}
+
+TEST(CrumbRelay, FetchAnswersWhatItHoldsWithinOneLine) {
+  CrumbRelay relay("r");
+  std::vector<Crumb> many(200, Crumb{12.345678, 6.54321, 1.2345678, 3.25});
+  for (uint32_t seq = 0; seq < 40; ++seq) relay.Announce(0, {Datagram("r", 0, seq, many)});
+  std::vector<DatagramId> ids;
+  for (uint32_t seq = 0; seq < 40; ++seq) ids.push_back({0, seq});
+  ids.insert(ids.begin(), DatagramId{7, 7});  // unknown ids are skipped
+  const protocol::Datagrams reply = relay.Fetch(ids);
+  ASSERT_FALSE(reply.items.empty());
+  EXPECT_LT(reply.items.size(), 40u) << "40 datagrams of 200 crumbs do not fit in one line";
+  EXPECT_EQ(reply.items.front(), Datagram("r", 0, 0, many));
+  EXPECT_LE(protocol::Encode(protocol::ServerMessage(reply)).size(), protocol::kMaxLineBytes);
+  EXPECT_EQ(relay.stats().fetches, 1u);
+}
+
+TEST(CrumbRelay, LiveCrumbsEvaporateAfterTheirLifetime) {
+  CrumbRelay relay("r");
+  relay.Announce(0, {Datagram("r", 0, 0, {{1, 1, 0, 0.0}, {2, 2, 0, 5.0}})});
+  relay.Announce(1, {Datagram("r", 1, 0, {{3, 3, 0.25, 10.0}})});
+  EXPECT_EQ(relay.LiveCrumbs(10.0, 20.0).size(), 3u);
+  const auto live = relay.LiveCrumbs(22.0, 20.0);
+  ASSERT_EQ(live.size(), 2u);
+  EXPECT_EQ(live[0].position_m.x(), 2.0);
+  EXPECT_EQ(live[1].heading_rad, 0.25);
+  EXPECT_TRUE(relay.LiveCrumbs(31.0, 20.0).empty());
+}
+
+}  // namespace
+}  // namespace arena::net
