@@ -116,19 +116,52 @@ TEST(ConnectionRegistry, KeepsAtMostMaxConnectionsAndCountsTheRefused) {
   boost::asio::io_context io;
   NoHost host;
   ConnectionRegistry registry(1, 2);
+  const auto hour = std::chrono::hours(1);
   auto make = [&] {
     return std::make_shared<Session>(boost::asio::ip::tcp::socket(io), host, registry.NextId(), SessionLimits{});
   };
-  EXPECT_TRUE(registry.Add(make()));
-  EXPECT_TRUE(registry.Add(make()));
-  EXPECT_FALSE(registry.Add(make()));
+  EXPECT_TRUE(registry.Add(make(), 16, hour));
+  EXPECT_TRUE(registry.Add(make(), 16, hour));
+  EXPECT_FALSE(registry.Add(make(), 16, hour)) << "nobody has waited an hour to join: nobody makes room";
   EXPECT_EQ(registry.refused(), 1u);
   EXPECT_EQ(registry.sessions().size(), 2u);
   ASSERT_NE(registry.Find(1), nullptr);
   EXPECT_EQ(registry.Find(2), nullptr);
   registry.Remove(0);
   EXPECT_EQ(registry.Find(0), nullptr);
-  EXPECT_TRUE(registry.Add(make())) << "a closed connection frees its place";
+  EXPECT_TRUE(registry.Add(make(), 16, hour)) << "a closed connection frees its place";
+}
+
+TEST(ConnectionRegistry, TheOldestUnjoinedConnectionMakesRoom) {
+  boost::asio::io_context io;
+  NoHost host;
+  ConnectionRegistry registry(1, 3);
+  const auto now = std::chrono::seconds(0);
+  auto make = [&] {
+    return std::make_shared<Session>(boost::asio::ip::tcp::socket(io), host, registry.NextId(), SessionLimits{});
+  };
+  auto joined = make();
+  joined->SetJoined("j", {0});
+  ASSERT_TRUE(registry.Add(joined, 16, now));
+  ASSERT_TRUE(registry.Add(make(), 16, now));  // id 1
+  ASSERT_TRUE(registry.Add(make(), 16, now));  // id 2
+  // full: the newcomer gets in, the oldest unjoined (1) is closed, the joined one stays
+  EXPECT_TRUE(registry.Add(make(), 16, now));
+  EXPECT_EQ(registry.evicted(), 1u);
+  EXPECT_EQ(registry.Find(1), nullptr);
+  EXPECT_NE(registry.Find(0), nullptr);
+  EXPECT_NE(registry.Find(2), nullptr);
+  EXPECT_NE(registry.Find(3), nullptr);
+  EXPECT_EQ(registry.refused(), 0u);
+  // at two unjoined per address, a third from the same address displaces that address's oldest
+  ConnectionRegistry per_address(1, 10);
+  ASSERT_TRUE(per_address.Add(make(), 2, now));
+  ASSERT_TRUE(per_address.Add(make(), 2, now));
+  const int first = per_address.sessions().begin()->first;
+  EXPECT_TRUE(per_address.Add(make(), 2, now));
+  EXPECT_EQ(per_address.sessions().size(), 2u);
+  EXPECT_EQ(per_address.Find(first), nullptr);
+  EXPECT_EQ(per_address.evicted(), 1u);
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ TEST(MetricsWriter, TheDocumentSaysWhatHappened) {
   options.world_name = "room";
   options.seed = 3;
   std::vector<RobotRecord> records(2);
-  records[0] = {"ant", true, 4, "deadline", 1, {{"crumbs_announced", 7.0}}};
+  records[0] = {"ant", true, 4, "deadline", 1, {{"crumbs_announced", 7.0}}, 0};
   CrumbStats crumbs;
   crumbs.rejected_copies = 2;
   SessionStats sessions;

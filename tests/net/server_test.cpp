@@ -5,6 +5,9 @@
 #include <sys/socket.h>
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "arena/client/client.h"
@@ -356,6 +359,91 @@ TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
   EXPECT_EQ(elsewhere.stats().fetched, datagrams) << "every one fetched over TCP";
   server.Wait(5);
   EXPECT_GT(Metrics()["crumb_channel"]["fetches"].get<int>(), 1) << "more than one reply was needed";
+}
+
+TEST_F(ServerTest, ReportNamesPerRobotAreCappedAndMetricsAreReplacedWhole) {
+  // a reader holding the old metrics file keeps it whole: the new one is renamed over it
+  const auto metrics = dir_.path() / "metrics.json";
+  { std::ofstream(metrics) << "{\"old\": true}\n"; }
+  std::filesystem::create_hard_link(metrics, dir_.path() / "held.json");
+  auto server = Start(1, {"--wait-for", "1", "--deadline", "30"});
+  RawPeer peer(server.port());
+  peer.NextOf("hello");
+  peer.Send(R"({"type":"join","protocol":"1.0","robots":[0]})" "\n");
+  ASSERT_FALSE(peer.NextOf("welcome").is_null());
+  std::string report = R"({"type":"report","robot":0,"values":{)";
+  for (int i = 0; i < 70; ++i) report += std::string(i ? "," : "") + "\"name" + std::string(i < 10 ? "0" : "") + std::to_string(i) + "\":" + std::to_string(i);
+  report += "}}\n";
+  peer.ExpectError(report, "bad_field");
+  // known names still update; new ones are refused again
+  peer.ExpectError(R"({"type":"report","robot":0,"values":{"name00":7,"extra":1}})" "\n", "bad_field");
+  peer.Close();
+  ASSERT_EQ(server.Wait(10), 0);
+  const json r = Metrics()["per_robot"][0];
+  EXPECT_EQ(r["report"].size(), 64u);
+  EXPECT_EQ(r["report"]["name00"], 7.0);
+  EXPECT_FALSE(r["report"].contains("name64"));
+  EXPECT_EQ(r["report_names_dropped"], 7);
+  EXPECT_EQ(ReadJson(dir_.path() / "held.json"), json({{"old", true}}));
+  for (const auto& entry : std::filesystem::directory_iterator(dir_.path()))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+// user + system CPU seconds of a process
+double CpuSeconds(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), {});
+  std::istringstream fields(text.substr(text.rfind(')') + 2));
+  std::string f;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i)
+    if (i >= 14) ticks += std::stod(f);
+  return ticks / double(::sysconf(_SC_CLK_TCK));
+}
+
+TEST_F(ServerTest, OutOfDescriptorsTheAcceptLoopWaitsAndRecovers) {
+  auto server = Start(1, {"--wait-for", "1", "--time-limit", "1"});
+  const pid_t pid = server.process().pid();
+  const auto open_fds = std::distance(std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd"),
+                                      std::filesystem::directory_iterator());
+  // room for two more descriptors in the server: two connections, then EMFILE
+  const std::string limit = std::to_string(open_fds + 2);
+  ASSERT_EQ(std::system(("prlimit --pid " + std::to_string(pid) + " --nofile=" + limit + ":" + limit).c_str()), 0);
+  std::vector<std::unique_ptr<RawPeer>> held, waiting;
+  for (int i = 0; i < 2; ++i) {
+    held.push_back(std::make_unique<RawPeer>(server.port()));
+    ASSERT_FALSE(held.back()->NextOf("hello").is_null());
+  }
+  for (int i = 0; i < 3; ++i) waiting.push_back(std::make_unique<RawPeer>(server.port()));  // in the backlog
+  const double cpu0 = CpuSeconds(pid);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_LT(CpuSeconds(pid) - cpu0, 0.5) << "the accept loop spins on EMFILE";
+  held.clear();  // descriptors come free: the waiting connections are served
+  ASSERT_FALSE(waiting[0]->NextOf("hello", 5.0).is_null());
+  std::ifstream log(dir_.path() / "server.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  const auto first = text.find("retrying every 100 ms");
+  EXPECT_NE(first, std::string::npos);
+  EXPECT_EQ(first, text.rfind("retrying every 100 ms")) << "logged once";
+}
+
+TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {
+  auto server = Start(1, {"--max-connections", "4", "--wait-for", "1", "--time-limit", "1"});
+  // a holder fills every place and never joins
+  std::vector<std::unique_ptr<RawPeer>> holder;
+  for (int i = 0; i < 4; ++i) {
+    holder.push_back(std::make_unique<RawPeer>(server.port()));
+    ASSERT_EQ(holder.back()->Next()["type"], "hello");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  // a newcomer still gets in and joins; the holder's oldest connection made room
+  client::Client c({"127.0.0.1", server.port(), "newcomer", {0}, 1});
+  EXPECT_EQ(c.welcome().robots, std::vector<int>{0});
+  const json e = holder[0]->NextOf("error");
+  ASSERT_FALSE(e.is_null());
+  EXPECT_EQ(e["code"], "not_joined");
+  EXPECT_EQ(e["fatal"], true);
+  EXPECT_TRUE(holder[0]->Next(2.0).is_null());
 }
 
 }  // namespace

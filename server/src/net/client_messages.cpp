@@ -80,7 +80,11 @@ void Server::Impl::Handle(Session& s, protocol::Fetch& f) {
 
 void Server::Impl::Handle(Session& s, protocol::Report& r) {
   if (!CheckOwner(s, r.robot)) return;
-  for (auto& [k, v] : r.values) registry.record(r.robot).report[k] = v;
+  if (const size_t refused = registry.Report(r.robot, r.values))
+    s.SendError(ErrorCode::kBadField,
+                fmt::format("report: {} new value name(s) dropped (at most {} names of at most {} bytes per robot)",
+                            refused, kMaxReportNames, kMaxReportNameBytes),
+                false, r.robot);
 }
 
 void Server::Impl::Handle(Session& s, protocol::Bye&) { s.CloseAfterWrite(); }

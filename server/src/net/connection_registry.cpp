@@ -17,13 +17,38 @@ protocol::Error Refusal(ErrorCode code, std::string message, std::optional<int> 
 ConnectionRegistry::ConnectionRegistry(int robot_count, int max_connections)
     : max_connections_(max_connections), owner_(robot_count, -1), records_(robot_count) {}
 
-bool ConnectionRegistry::Add(std::shared_ptr<Session> session) {
+bool ConnectionRegistry::Add(std::shared_ptr<Session> session, int max_unjoined_per_address,
+                             std::chrono::steady_clock::duration min_wait) {
+  // only a connection that had time to join makes room: a burst of newcomers displaces nobody
+  const auto before = session->connected_at() - min_wait;
+  // a peer that keeps reconnecting without joining only ever displaces its own oldest attempts
+  const auto unjoined_from = [&](const std::string& address) {
+    return std::count_if(sessions_.begin(), sessions_.end(), [&](const auto& entry) {
+      return !entry.second->joined() && entry.second->address() == address;
+    });
+  };
+  if (unjoined_from(session->address()) >= max_unjoined_per_address)
+    EvictOldestUnjoined(&session->address(), before);
+  if (int(sessions_.size()) >= max_connections_) EvictOldestUnjoined(nullptr, before);
   if (int(sessions_.size()) >= max_connections_) {
     ++refused_;
     return false;
   }
   sessions_[session->id()] = std::move(session);
   return true;
+}
+
+void ConnectionRegistry::EvictOldestUnjoined(const std::string* address,
+                                             std::chrono::steady_clock::time_point connected_before) {
+  // ids grow with connection time: the first match is the oldest
+  for (const auto& [id, s] : sessions_) {
+    if (s->joined() || (address && s->address() != *address)) continue;
+    if (s->connected_at() > connected_before) return;
+    ++evicted_;
+    s->SendError(ErrorCode::kNotJoined, "closed to make room: no join yet and newer connections waiting", true);
+    Remove(id);
+    return;
+  }
 }
 
 void ConnectionRegistry::Remove(int id) {
@@ -82,6 +107,23 @@ std::vector<int> ConnectionRegistry::Release(int session, std::span<const int> r
     freed.push_back(robot);
   }
   return freed;
+}
+
+size_t ConnectionRegistry::Report(int robot, const std::map<std::string, double>& values) {
+  auto& report = records_[robot].report;
+  size_t refused = 0;
+  for (const auto& [name, value] : values) {
+    // a known name is updated; a new one only while the robot is under both caps
+    if (auto it = report.find(name); it != report.end()) {
+      it->second = value;
+    } else if (report.size() < kMaxReportNames && name.size() <= kMaxReportNameBytes) {
+      report.emplace(name, value);
+    } else {
+      ++refused;
+    }
+  }
+  records_[robot].report_names_dropped += refused;
+  return refused;
 }
 
 std::optional<protocol::Error> ConnectionRegistry::CheckOwner(int session, bool joined, int robot) const {

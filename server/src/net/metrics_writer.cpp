@@ -2,7 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 
 namespace arena::net {
@@ -33,6 +38,7 @@ json MetricsJson(const RunSummary& run) {
               {"disconnects", rec.disconnects},
               {"odometer_m", r.odometer_m},
               {"report", rec.report}};
+    if (rec.report_names_dropped > 0) j["report_names_dropped"] = rec.report_names_dropped;
     if (rec.broken_tick) {
       j["broken_tick"] = *rec.broken_tick;
       j["broken_time_s"] = *rec.broken_tick * world.def().physics.tick_s;
@@ -89,10 +95,21 @@ json MetricsJson(const RunSummary& run) {
 }
 
 bool WriteJsonFile(const std::string& path, const json& j, int indent, const std::string& what) {
-  std::ofstream out(path);
-  out << j.dump(indent) << "\n";
-  if (!out) {
-    spdlog::error("cannot write {} to {}", what, path);
+  // written beside the target and renamed over it: a reader (or a kill) never sees half a file
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary);
+    out << j.dump(indent) << "\n";
+    out.close();
+    if (!out) {
+      spdlog::error("cannot write {} to {}", what, temporary);
+      std::remove(temporary.c_str());
+      return false;
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    spdlog::error("cannot write {} to {}: {}", what, path, std::strerror(errno));
+    std::remove(temporary.c_str());
     return false;
   }
   return true;

@@ -46,6 +46,7 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
       signals(io, SIGINT, SIGTERM),
       start_timer(io),
       linger_timer(io),
+      accept_timer(io),
       clock(io),
       barrier(io),
       registry(world.robot_count(), opt.max_connections),
@@ -186,6 +187,7 @@ void Server::Impl::End(const std::string& reason) {
   clock.Stop();
   barrier.Cancel();
   start_timer.cancel();
+  accept_timer.cancel();
   signals.cancel();
   boost::system::error_code ec;
   acceptor.close(ec);
@@ -232,11 +234,22 @@ void Server::Impl::WriteOutputs() {
 void Server::Impl::Accept() {
   acceptor.async_accept([this](boost::system::error_code ec, tcp::socket socket) {
     if (ended || !acceptor.is_open()) return;
+    if (ec == asio::error::no_descriptors || ec == boost::system::errc::too_many_files_open_in_system) {
+      // out of descriptors: the connection stays in the backlog; retrying at once would spin
+      if (!out_of_descriptors) spdlog::warn("accept: {}; retrying every {} ms", ec.message(), kAcceptBackoff.count());
+      out_of_descriptors = true;
+      accept_timer.expires_after(kAcceptBackoff);
+      accept_timer.async_wait([this](boost::system::error_code e) {
+        if (!e && !ended) Accept();
+      });
+      return;
+    }
     if (!ec) {
+      if (std::exchange(out_of_descriptors, false)) spdlog::info("accept: descriptors available again");
       SessionLimits limits{opt.max_queued_messages, opt.max_unsent_bytes, opt.rate_per_robot_hz,
                            2.0 * opt.rate_per_robot_hz, opt.join_timeout_s};
       auto session = std::make_shared<Session>(std::move(socket), *this, registry.NextId(), limits);
-      if (registry.Add(session))
+      if (registry.Add(session, opt.max_unjoined_per_address, kEvictableAfter))
         session->Start(HelloLine());
       else
         session->Refuse(ErrorCode::kServerFull, "at most " + std::to_string(opt.max_connections) + " connections");

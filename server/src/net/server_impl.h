@@ -58,6 +58,9 @@ struct Server::Impl : SessionHost {
   bool CheckOwner(Session& s, int robot);
 
   static constexpr size_t kMaxFreeListed = 1000;
+  static constexpr std::chrono::milliseconds kAcceptBackoff{100};  // wait when out of descriptors
+  static constexpr std::chrono::seconds kEvictableAfter{1};  // an unjoined connection this old may make room
+  bool out_of_descriptors = false;
   boost::asio::io_context io;
   World world;
   ServerOptions opt;  // run_id filled in, wait_for clamped to the robot count
@@ -65,7 +68,7 @@ struct Server::Impl : SessionHost {
   boost::asio::ip::tcp::acceptor acceptor;
   boost::asio::ip::udp::socket crumb_socket;
   boost::asio::signal_set signals;
-  boost::asio::steady_timer start_timer, linger_timer;
+  boost::asio::steady_timer start_timer, linger_timer, accept_timer;
   TickClock clock;
   LockstepBarrier barrier;
   ConnectionRegistry registry;

@@ -11,7 +11,8 @@ Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, Sessio
     : socket_(std::move(socket)), join_timer_(socket_.get_executor()), host_(host), id_(id), limits_(limits) {
   boost::system::error_code ec;
   const auto endpoint = socket_.remote_endpoint(ec);
-  peer_ = ec ? "?" : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+  address_ = ec ? "?" : endpoint.address().to_string();
+  peer_ = ec ? "?" : address_ + ":" + std::to_string(endpoint.port());
   socket_.set_option(asio::ip::tcp::no_delay(true), ec);
   tokens_ = limits_.burst_per_robot;
   last_refill_s_ = host_.RateClockSeconds();

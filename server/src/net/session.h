@@ -73,6 +73,10 @@ class Session : public std::enable_shared_from_this<Session> {
   const std::vector<int>& robots() const { return robots_; }
   const SessionStats& stats() const { return stats_; }
   std::string peer() const { return peer_; }
+  /// The peer's IP address without the port ("?" when unknown).
+  const std::string& address() const { return address_; }
+  /// When the connection was accepted.
+  std::chrono::steady_clock::time_point connected_at() const { return connected_at_; }
 
   /// Records a successful join.
   void SetJoined(std::string name, std::vector<int> robots);
@@ -104,6 +108,8 @@ class Session : public std::enable_shared_from_this<Session> {
   std::string name_;
   std::vector<int> robots_;
   std::string peer_;
+  std::string address_;
+  std::chrono::steady_clock::time_point connected_at_ = std::chrono::steady_clock::now();
   double tokens_ = 0;
   double last_refill_s_ = 0.0;
   SessionStats stats_;

@@ -28,7 +28,8 @@ struct ServerOptions {
   double deadline_s = 5.0;           ///< lockstep: wall seconds a robot may take to answer a tick
   int wait_for = -1;                 ///< start once this many robots are claimed; -1 = all
   double start_timeout_s = 60.0;     ///< start anyway after this long waiting for joins
-  int max_connections = 64;
+  int max_connections = 64;           ///< at the cap, the oldest connection unjoined for 1 s makes room
+  int max_unjoined_per_address = 16;  ///< unjoined connections per peer address before the oldest makes room
   double crumb_lifetime_s = 20.0;    ///< how long received crumbs are drawn (paper, section 4)
   std::string metrics_path;          ///< JSON metrics, written at the end whatever the reason
   std::string crumbs_path;           ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
