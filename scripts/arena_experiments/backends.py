@@ -37,13 +37,14 @@ def failed_row(task: Task, error: str) -> dict:
     return row
 
 
-def _worker_init():
-    """Pool workers die with the driver (also on SIGKILL: PR_SET_PDEATHSIG), and their trials
-    die with them. They ignore SIGINT: on Ctrl-C the driver stops them itself, so a keyboard
-    interrupt is never mistaken for a broken pool."""
-    from .trial import _set_pdeathsig
+def _worker_init(driver: int):
+    """Pool workers die with the driver (also on SIGKILL: PR_SET_PDEATHSIG; a worker that starts
+    after the driver died ends at once), and their trials die with them. They ignore SIGINT: on
+    Ctrl-C the driver stops them itself, so a keyboard interrupt is never mistaken for a broken
+    pool."""
+    from .trial import set_pdeathsig
 
-    _set_pdeathsig()
+    set_pdeathsig(driver)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
@@ -61,7 +62,7 @@ def local_backend(tasks: list[Task], jobs: int, run_kwargs: dict) -> Iterator[di
     while todo:
         lost: list[Task] = []
         ex = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=ctx,
-                                 initializer=_worker_init)
+                                 initializer=_worker_init, initargs=(os.getpid(),))
         finished = False
         try:
             futures = {ex.submit(run_trial, t, **kwargs): t for t in todo}

@@ -64,14 +64,18 @@ def trial_argv(task: Task, cmd: list[str], out_dir: str, repo_root: str = REPO_R
                   "--time-limit", repr(float(task.time_limit_s)), "--quiet"]
 
 
-def _set_pdeathsig():
-    """In the child, before exec: die (SIGTERM) when the parent dies, so a sweep killed with
-    SIGKILL leaves no orphan trial (arena-trial in turn takes down its server and controllers)."""
+def set_pdeathsig(parent: int) -> None:
+    """Die (SIGTERM) when the parent dies, so a sweep killed with SIGKILL leaves no orphan trial
+    (arena-trial in turn takes down its server and controllers). The death signal only comes for
+    a parent that dies after prctl: if `parent` (the pid the caller had before forking) is
+    already gone, the process has been reparented and ends itself now."""
     try:
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
         libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
     except OSError:
         pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def _tail(path: str, n: int = 2000) -> str:
@@ -104,11 +108,12 @@ def run_trial(task: Task, out_root: str, cmd: list[str], binary_hash: str = "",
     log_path = os.path.join(out_dir, "runner.log")
     t0 = time.monotonic()
     error = None
+    me = os.getpid()
     try:
         with open(log_path, "wb") as log:
             proc = subprocess.Popen(argv, stdout=log, stderr=log, stdin=subprocess.DEVNULL,
                                     cwd=repo_root, start_new_session=True,
-                                    preexec_fn=_set_pdeathsig if pdeathsig else None)
+                                    preexec_fn=(lambda: set_pdeathsig(me)) if pdeathsig else None)
             try:
                 rc = proc.wait(timeout=timeout_s)
             except subprocess.TimeoutExpired:
