@@ -271,6 +271,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
         fetches: List[Tuple[int, List[Tuple[int, int]]]] = []
         attached: List[Tuple[int, CrumbDatagram]] = []
         reports: List[Tuple[int, Report]] = []
+        headings: Dict[Tuple[int, int], float] = {}  # (robot, tick): the heading its sensor message gave
         problems: Dict[str, List[str]] = {"demand": [], "fetch": [], "own": [], "report": []}
         demands = 0
         uses_channel = None
@@ -300,6 +301,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
             loaded = L1 <= k < L2
             for r in owned:
                 extra = {"future_field": {"nested": [1, 2, {"x": None}]}} if k == 1 else None
+                headings[(r, k)] = world.state[r][2]
                 peer.send(world.sensor(r, k, loaded, due, extra))
             answered: Dict[int, Demand] = {}
             deadline = time.monotonic() + 5.0
@@ -405,6 +407,19 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                 problems["own"].append(f"attached datagram {d.id} differs from the one broadcast")
             if len(codec.encode_datagram(d).encode()) > 1400:
                 problems["own"].append(f"attached datagram {d.id} encodes to more than 1400 bytes")
+        # section 9: a crumb points goal-ward, the dropping robot's heading, reversed on the way home (loaded);
+        # the ticks where loaded flips may count for either trip
+        for _, d in attached:
+            for c in d.crumbs:
+                t = round(c.time_s / tick_s)
+                if (d.sender, t) not in headings or t in (L1, L2):
+                    continue
+                want = wrap_angle(headings[(d.sender, t)] + (math.pi if L1 < t < L2 else 0.0))
+                if abs(wrap_angle(c.heading_rad - want)) > 1e-3:
+                    problems["own"].append(f"crumb of tick {t} in datagram {d.id}: heading {c.heading_rad:.4f}, "
+                                           f"expected {want:.4f} (the robot's heading"
+                                           f"{', reversed: it was loaded' if L1 < t < L2 else ''})")
+                    break
         for sender, ds in by_sender.items():
             seqs = [d.seq for d in ds]
             if seqs != list(range(len(seqs))):
@@ -426,8 +441,11 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
         else:
             res.ok("own_crumbs", "the client broadcast no crumbs (nothing to attach)")
 
-        # reports: finite values (checked by the decoder); crumbs_received counts only announced datagrams
+        # reports: finite values (checked by the decoder); crumbs_received counts the crumbs of the announced
+        # datagrams the client applied (its own included, section 11); a client that applies none reports 0
         def expected_received(t: int) -> int:
+            if not need_fetch:
+                return 0
             return sum(len(held[i].crumbs) for tt, ids in due_at.items() if tt <= t for i in ids if i in held)
 
         wrong = [(t, r.values["crumbs_received"], expected_received(t)) for t, r in reports
@@ -435,9 +453,10 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
         if problems["report"]:
             res.fail("reports", "; ".join(problems["report"][:5]))
         elif wrong:
-            res.fail("reports", "crumbs_received does not count exactly the announced datagrams' crumbs "
-                                f"(tick, reported, expected): {wrong[:4]}; decoys by UDP (another run, "
-                                "malformed, too long, another version) must be dropped")
+            res.fail("reports", "crumbs_received does not count exactly the crumbs of the announced datagrams "
+                                f"the client applied (tick, reported, expected): {wrong[:4]}; decoys by UDP "
+                                "(another run, malformed, too long, another version) must be dropped, and a "
+                                "client that does not use the crumb channel applies none")
         elif any("crumbs_received" in r.values for _, r in reports):
             res.ok("reports", f"{len(reports)} reports; crumbs_received matches the announced crumbs at every "
                               "report (decoys of another run / malformed / too long / v 2 dropped, "

@@ -9,10 +9,12 @@ Modes:
   never_fetches        applies announced datagrams it has, never fetches the lost ones
   ignores_end          keeps running after end
   old_protocol         joins with protocol "0.9"
+  forward_headings     announces crumbs dropped on the way home with the robot's heading, not reversed
 """
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -49,6 +51,9 @@ def main() -> int:
         else:
             received = inbox.collect(s)
         out = brain.step(s, received)
+        if mode == "forward_headings" and out.announce and not s.loaded:  # the trip home just ended
+            out.announce = [c._replace(heading_rad=math.remainder(c.heading_rad + math.pi, 2 * math.pi))
+                            for c in out.announce]
         sent = channel.broadcast(s.robot, out.announce) if out.announce else []
         tick = s.tick - 1 if mode == "wrong_tick" and s.tick >= 5 else s.tick
         if mode == "nan_demand" and s.tick == 3:

@@ -53,7 +53,8 @@ def test_server_passes(server_bin):
 
 @pytest.mark.parametrize("mode,case", [("wrong_tick", "lockstep"), ("nan_demand", "lockstep"),
                                        ("applies_unannounced", "reports"), ("never_fetches", "fetch"),
-                                       ("ignores_end", "end"), ("old_protocol", "join")])
+                                       ("ignores_end", "end"), ("old_protocol", "join"),
+                                       ("forward_headings", "own_crumbs")])
 def test_broken_clients_are_caught(mode, case):
     command = f"{sys.executable} {R.ROOT / 'tests' / 'python' / 'bad_client.py'} {mode} --server {{server}}"
     done = conformance("--only", "lockstep", "--client", command)
