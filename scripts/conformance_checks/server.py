@@ -266,8 +266,19 @@ def check_server(binary: str, res: Results, slow: bool) -> None:
         expect_error(res, "stale_tick_closed", (a.send({"type": "demand", "robot": 0, "tick": 0, "speed_mps": 0,
                                                         "turn_rate_radps": 0}), a.read_non_sensor())[1],
                      "stale_tick", robot=0)
+        # section 10 rule 5: copies are compared with what the server heard by UDP as decoded values, not bytes
+        same = CrumbDatagram(run=srv.run, sender=0, seq=1, crumbs=[Crumb(3.0, 3.5, 0.5, 0.1)])
+        changed = CrumbDatagram(run=srv.run, sender=0, seq=2, crumbs=[Crumb(4.0, 4.5, 0.5, 0.1)])
+        udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        udp.sendto(('{"crumbs":[[3.000,35e-1,0.50,0.1]],"parts":1,"part":0,"seq":1,"sender":0,"run":"%s",'
+                    '"v":1.0,"type":"crumbs"}' % srv.run).encode(), ("127.0.0.1", srv.udp_port))
+        udp.sendto(codec.encode_datagram(CrumbDatagram(run=srv.run, sender=0, seq=2,
+                                                       crumbs=[Crumb(4.0, 4.5, 0.5, 0.2)])).encode(),
+                   ("127.0.0.1", srv.udp_port))
+        udp.close()
+        time.sleep(0.2)
         # robot 2 stops answering: broken after the 0.5 s deadline; robot 0 and 1 go on
-        a.send({"type": "demand", "robot": 0, "tick": 1, "speed_mps": 0.4, "turn_rate_radps": 0})
+        a.send(Demand(robot=0, tick=1, speed_mps=0.4, turn_rate_radps=0, crumbs=[same, changed]))
         b.send({"type": "demand", "robot": 1, "tick": 1, "speed_mps": 0.4, "turn_rate_radps": 0})
         broken = b.read_non_sensor(3.0)
         expect_error(res, "broken_robot", broken, "not_owner", robot=2)
@@ -280,6 +291,11 @@ def check_server(binary: str, res: Results, slow: bool) -> None:
             sa, sb = a.sensor(0, tick, 2.0), b.sensor(1, tick, 2.0)
             if sa is None or sb is None:
                 break
+            if tick == 2:
+                res.check(sa.crumbs_due == [(0, 1)] and sb.crumbs_due == [(0, 1)], "copies_compared_decoded",
+                          "a copy equal in value to the datagram heard by UDP (other bytes) is announced, one that "
+                          "differs in value is not",
+                          f"tick 2 crumbs_due: {sa.crumbs_due} / {sb.crumbs_due}, expected [[0, 1]]")
             a.send({"type": "demand", "robot": 0, "tick": tick, "speed_mps": 0.4, "turn_rate_radps": 0})
             b.send({"type": "demand", "robot": 1, "tick": tick, "speed_mps": 0.4, "turn_rate_radps": 0})
         for conn in (a, b):
