@@ -89,6 +89,18 @@ def _kill_resume(tmp_path, cli_env, args, min_rows, plan):
     return rows, before, r
 
 
+def test_death_signal_comes_too_late_for_a_gone_parent():
+    """set_pdeathsig ends the process when its parent is not the one it was forked from (the parent
+    died before prctl, so no death signal will ever come), and keeps it alive otherwise."""
+    code = "import sys; from arena_experiments.trial import set_pdeathsig; set_pdeathsig(int(sys.argv[1])); print('alive')"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    gone = subprocess.run([sys.executable, "-c", code, "1"], capture_output=True, text=True, env=env, timeout=60)
+    assert gone.returncode == 1 and "alive" not in gone.stdout, gone.stderr
+    here = subprocess.run([sys.executable, "-c", code, str(os.getpid())], capture_output=True, text=True, env=env,
+                          timeout=60)
+    assert here.returncode == 0 and here.stdout.strip() == "alive", here.stderr
+
+
 def test_sigkill_and_resume_fake(tmp_path, cli_env, fake_cmd):
     cli_env["FAKE_TRIAL_SLEEP"] = "0.25"
     args = ["--quick", "--jobs", "2", "--trial-cmd", fake_cmd]

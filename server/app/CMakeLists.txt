@@ -21,7 +21,7 @@ add_library(arena::launch ALIAS arena_launch)
 target_include_directories(arena_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(arena-trial arena_trial.cpp)
-target_link_libraries(arena-trial PRIVATE arena::launch CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(arena-trial PRIVATE arena::launch arena::core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 if(ARENA_BUILD_BENCH)
   add_executable(arena-net-bench arena_net_bench.cpp)

@@ -1,7 +1,9 @@
 // arena-trial: one trial of the paper's experiments. Starts arena-server and one controller
 // process per robot, waits for the end (first goal + window, section 5.2.2), and writes
-// DIR/metrics.json and DIR/final.png (crumbs drawn, Figure 3). Exits non-zero on failure,
-// and never leaves a child process behind.
+// DIR/metrics.json and DIR/final.png (crumbs drawn, Figure 3). The world file's robot count,
+// start poses and noise hold unless --robots or --noise-variance override them. Exits
+// non-zero on failure, and never leaves a child process behind: every child runs in its own
+// process group, and a watchdog kills the groups when arena-trial dies, even by SIGKILL.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <poll.h>
@@ -13,12 +15,16 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <regex>
 
+#include "arena/core/error.h"
+#include "arena/core/world_def.h"
 #include "child_process.h"
 
 namespace fs = std::filesystem;
 using arena::launch::ChildProcess;
+using arena::launch::GroupGuard;
 using nlohmann::json;
 
 namespace {
@@ -82,30 +88,47 @@ double Sum(const json& robots, const char* key) {
 int main(int argc, char** argv) {
   CLI::App app{"Run one trial: arena-server plus one controller process per robot."};
   std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial";
-  int robots = 10;
+  std::optional<int> robots_option;
+  std::optional<double> noise_option;
   uint64_t seed = 1;
-  double noise = 0.0, window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
+  double window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
+  double start_timeout = 60.0;
   bool quiet = false, video = false;
   std::vector<std::string> customs_text, controller_args;
   app.add_option("--world", world, "world file")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "random, directed or ant")
       ->check(CLI::IsMember({"random", "directed", "ant"}))->capture_default_str();
-  app.add_option("--robots", robots, "number of robots")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--robots", robots_option, "number of robots (default: the world file's robots.count and poses)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "seed of the trial (world and controllers)")->capture_default_str();
   app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
-  app.add_option("--noise-variance", noise, "localization noise variance, m^2 (paper 6.1)")->capture_default_str();
+  app.add_option("--noise-variance", noise_option,
+                 "localization noise variance, m^2 (paper 6.1; default: the world file's noise)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", out_dir, "output directory")->capture_default_str();
   app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
   app.add_option("--time-limit", time_limit, "simulated seconds at most, goal or not")->capture_default_str();
   app.add_option("--deadline", deadline, "lockstep: wall seconds a controller may take per tick")->capture_default_str();
   app.add_option("--speedup", speedup, "realtime: simulated seconds per wall second")->capture_default_str();
-  app.add_option("--custom", customs_text, "\"K:CMD\": K robots run CMD instead ({server}, {seed}, {robot} substituted)");
+  app.add_option("--start-timeout", start_timeout,
+                 "wall seconds the server waits for every robot to be claimed; robots unclaimed then are broken")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--custom", customs_text,
+                 "\"K:CMD\": K robots run CMD (/bin/sh -c; {server}, {seed}, {robot}, {index} substituted)");
   app.add_option("--controller-arg", controller_args, "extra argument passed to every arena-controller (repeatable)");
   app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
   app.add_flag("--video", video, "also record DIR/run.avi");
   app.add_flag("--quiet", quiet, "no progress output");
   CLI11_PARSE(app, argc, argv);
 
+  // the world file says how many robots, unless --robots overrides it
+  int robots = 0;
+  try {
+    robots = robots_option.value_or(arena::LoadWorldFile(world).robots.count);
+  } catch (const std::exception& e) {
+    std::cerr << "arena-trial: " << e.what() << "\n";
+    return 2;
+  }
   std::vector<Custom> customs;
   int custom_robots = 0;
   for (const auto& text : customs_text) {
@@ -133,19 +156,27 @@ int main(int argc, char** argv) {
   fs::remove(out / "metrics.json");
   const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
   std::vector<std::string> server_args = {
-      (bin / "arena-server").string(), "--world", world, "--robots", std::to_string(robots),
-      "--seed", std::to_string(seed), "--mode", mode, "--noise-variance", std::to_string(noise),
-      "--goal-window", std::to_string(window), "--time-limit", std::to_string(time_limit),
+      (bin / "arena-server").string(), "--world", world,
+      "--seed", std::to_string(seed), "--mode", mode, "--goal-window", std::to_string(window), "--time-limit", std::to_string(time_limit),
       "--deadline", std::to_string(deadline), "--speedup", std::to_string(speedup),
       "--metrics", (out / "server_metrics.json").string(), "--screenshot", (out / "final.png").string(),
       "--crumbs", (out / "crumbs.json").string(), "--progress-every", std::to_string(progress_every),
-      "--start-timeout", "60"};
+      "--start-timeout", std::to_string(start_timeout)};
+  if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
+  if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
   int failures = 0;
   std::vector<std::string> problems;
   json commands = json::array();
+  // what ran, for progress lines, the summary and the metrics: "ant x8 + custom x2"
+  std::string team;
+  for (const auto& custom : customs) team += (team.empty() ? "" : " + ") + ("custom x" + std::to_string(custom.count));
+  if (robots > custom_robots)
+    team = controller + " x" + std::to_string(robots - custom_robots) + (team.empty() ? "" : " + " + team);
   try {
+    GroupGuard guard;
     ChildProcess server(server_args, (logs / "server.log").string(), true);
+    guard.Add(server.pid());
     LineReader reader{server.stdout_fd(), {}};
     std::string address;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
@@ -165,17 +196,19 @@ int main(int argc, char** argv) {
       commands.push_back(args);
       controllers.push_back(std::make_unique<ChildProcess>(
           args, (logs / ("controller-" + std::to_string(index) + ".log")).string()));
+      guard.Add(controllers.back()->pid());
       ++index;
     };
+    // no controllers for a trial interrupted before the server listened: it only writes the metrics
     for (const auto& custom : customs)
-      for (int k = 0; k < custom.count; ++k) {
+      for (int k = 0; k < custom.count && !g_signal; ++k) {
         const std::string cmd = Substitute(custom.command, {{"server", host_port},
                                                            {"seed", std::to_string(seed * 1000 + index)},
                                                            {"index", std::to_string(index)},
                                                            {"robot", std::to_string(index)}});
         launch({"/bin/sh", "-c", "exec " + cmd});
       }
-    while (index < robots) {
+    while (index < robots && !g_signal) {
       std::vector<std::string> args = {(bin / "arena-controller").string(), "--type", controller, "--server",
                                        host_port, "--robot", std::to_string(index),
                                        "--seed", std::to_string(seed * 1000 + index), "--name", controller};
@@ -195,7 +228,7 @@ int main(int argc, char** argv) {
       }
       for (const auto& line : reader.Read(200))
         if (!quiet && line.rfind("progress ", 0) == 0) {
-          std::cerr << (tty ? "\r" : "") << "[" << controller << " x" << robots << " seed " << seed << "] "
+          std::cerr << (tty ? "\r" : "") << "[" << team << " seed " << seed << "] "
                     << line.substr(9) << (tty ? "   " : "\n") << std::flush;
         }
       for (size_t i = 0; i < controllers.size(); ++i)
@@ -234,9 +267,28 @@ int main(int argc, char** argv) {
               << "\n";
     return 1;
   }
+  // lockstep: a robot nobody claimed by the start never moves; it counts as broken from tick 0
+  json unclaimed = json::array();
+  if (m["mode"] == "lockstep" && m.value("ticks", 0) > 0)
+    for (auto& r : m["per_robot"])
+      if (!r.value("claimed", true) && !r.value("broken", false)) {
+        r["broken"] = true;
+        r["broken_tick"] = 0;
+        r["broken_time_s"] = 0.0;
+        r["broken_reason"] = "unclaimed";
+        unclaimed.push_back(r["id"]);
+      }
+  if (!unclaimed.empty()) {
+    m["broken_robots"] = m["broken_robots"].get<int>() + int(unclaimed.size());
+    std::cerr << "arena-trial: " << unclaimed.size() << " robot(s) never claimed (" << unclaimed.dump()
+              << "): a controller never joined; counted as broken\n";
+  }
+  m["unclaimed_robots"] = unclaimed;
   const json& per_robot = m["per_robot"];
-  m["controller"] = controller;
-  m["noise_variance"] = noise;
+  // labels say what ran: the built-in controller only if some robots ran it
+  m["controller"] = robots > custom_robots ? controller : std::string("custom");
+  m["team"] = team;
+  m["noise_variance"] = m["noise"]["position_variance_m2"];
   m["window_s"] = window;
   m["random_walk_fraction"] = Mean(per_robot, "random_walk_fraction");
   m["random_walk_frustration_fraction"] = Mean(per_robot, "random_walk_frustration_fraction");
@@ -254,7 +306,7 @@ int main(int argc, char** argv) {
   }
   fs::rename(out / "metrics.json.tmp", out / "metrics.json");
   if (!quiet)
-    std::cerr << "arena-trial: " << controller << " x" << robots << " on " << world << " seed " << seed
+    std::cerr << "arena-trial: " << team << " on " << world << " seed " << seed
               << ": first goal " << (m["time_to_first_goal_s"].is_null() ? std::string("never") : m["time_to_first_goal_s"].dump())
               << " s, deliveries " << m["deliveries"] << " in the window, " << m["broken_robots"] << " broken, "
               << m["trial_wall_s"].get<double>() << " s wall -> " << (out / "metrics.json").string() << "\n";

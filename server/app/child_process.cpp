@@ -84,6 +84,43 @@ int ChildProcess::Terminate(double grace_s) {
   return status_.value_or(-1);
 }
 
+GroupGuard::GroupGuard() {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  pid_ = ::fork();
+  if (pid_ < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid_ == 0) {
+    // the watchdog: its own group, so that killing the creator's group does not reach it
+    ::setpgid(0, 0);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) ::signal(s, SIG_IGN);
+    ::close(fds[1]);
+    if (const int null = ::open("/dev/null", O_RDWR); null >= 0) {
+      ::dup2(null, STDIN_FILENO);
+      ::dup2(null, STDOUT_FILENO);
+    }
+    std::vector<pid_t> groups;
+    pid_t pgid = 0;
+    for (;;) {
+      const ssize_t n = ::read(fds[0], &pgid, sizeof pgid);
+      if (n == ssize_t(sizeof pgid)) groups.push_back(pgid);
+      else if (n < 0 && errno == EINTR) continue;
+      else break;  // the creator has ended: its end of the pipe is closed
+    }
+    for (pid_t g : groups) ::kill(-g, SIGKILL);
+    ::_exit(0);
+  }
+  ::close(fds[0]);
+  pipe_fd_ = fds[1];
+}
+
+GroupGuard::~GroupGuard() {
+  ::close(pipe_fd_);
+  int st = 0;
+  ::waitpid(pid_, &st, 0);
+}
+
+void GroupGuard::Add(pid_t pgid) { (void)!::write(pipe_fd_, &pgid, sizeof pgid); }
+
 std::vector<std::string> SplitCommand(const std::string& command) {
   std::vector<std::string> words;
   std::string word;

@@ -1,7 +1,8 @@
 #pragma once
 // Child processes that cannot outlive their parent: each is started with
 // PR_SET_PDEATHSIG(SIGKILL) and in its own process group, so a killed launcher takes its
-// children with it and a normal exit kills whole groups.
+// children with it and a normal exit kills whole groups. A GroupGuard also kills the groups,
+// grandchildren included, when the launcher dies by SIGKILL.
 #include <sys/types.h>
 
 #include <optional>
@@ -39,6 +40,26 @@ class ChildProcess {
   int stdout_fd_ = -1;
   std::optional<int> status_;
   std::string command_;
+};
+
+/// A watchdog process that kills every process group added to it once its creator has ended,
+/// however it ended (it waits for the end of a pipe only the creator holds). A process that
+/// leaves its group (setsid, setpgid) escapes it.
+class GroupGuard {
+ public:
+  /// Forks the watchdog; create it before any other child. Throws std::runtime_error.
+  GroupGuard();
+  /// Closes the pipe: the watchdog kills the groups still alive and exits.
+  ~GroupGuard();
+  GroupGuard(const GroupGuard&) = delete;
+  GroupGuard& operator=(const GroupGuard&) = delete;
+
+  /// Adds the process group pgid to the groups killed when the creator ends.
+  void Add(pid_t pgid);
+
+ private:
+  int pipe_fd_ = -1;
+  pid_t pid_ = -1;
 };
 
 /// Splits a command line into words the way a simple shell would (quotes, backslashes).

@@ -99,10 +99,11 @@ TEST_F(TrialTest, KillingTheLauncherLeavesNoProcessBehind) {
                                 "--world", Maps("easy"), "--controller", "ant", "--robots", "4", "--mode",
                                 "realtime", "--time-limit", "600"},
                                (dir_.path() / "killed.log").string());
-    for (int i = 0; i < 100 && ProcessesMentioning(out.string()).size() < 2; ++i)
+    // arena-trial, its watchdog (a fork of it) and the server mention the out directory
+    for (int i = 0; i < 100 && ProcessesMentioning(out.string()).size() < 3; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    ASSERT_GE(ProcessesMentioning(out.string()).size(), 2u) << "the server and controllers run";
+    ASSERT_GE(ProcessesMentioning(out.string()).size(), 3u) << "the server and controllers run";
     ::kill(trial.pid(), signo);
     const auto status = trial.Wait(20);
     ASSERT_TRUE(status);
@@ -111,6 +112,84 @@ TEST_F(TrialTest, KillingTheLauncherLeavesNoProcessBehind) {
     if (signo != SIGKILL) {
       EXPECT_TRUE(fs::exists(out / "metrics.json")) << "an interrupted trial still writes metrics";
     }
+  }
+}
+
+// the easy map with two robots placed inside the goal zone and a noise of its own
+std::string GoalStartWorld() {
+  return "map:\n  image: " + std::string(ARENA_SOURCE_DIR) + "/maps/easy.png\n  resolution_m: 0.1001\n"
+         "zones:\n  - {name: home, min_m: [0.0, 0.0], max_m: [5.0, 5.0]}\n"
+         "  - {name: goal, min_m: [28.33, 28.33], max_m: [33.33, 33.33]}\n"
+         "robots:\n  poses: [[30.5, 30.5, 0.785], [31.5, 30.0, 0.785]]\n  max_speed_mps: 4.0\n"
+         "noise:\n  position_variance_m2: 0.25\n";
+}
+
+TEST_F(TrialTest, TheWorldFilesCountPosesAndNoiseReachTheTrial) {
+  const fs::path world = dir_.path() / "goal_start.yaml";
+  std::ofstream(world) << GoalStartWorld();
+  const fs::path out = dir_.path() / "poses";
+  ASSERT_EQ(Trial({"--world", world.string(), "--controller", "directed", "--window", "5"}, out), 0);
+  const json m = ReadJson(out / "metrics.json");
+  EXPECT_EQ(m["robots"], 2) << "the count of the world's poses";
+  EXPECT_EQ(m["noise"]["position_variance_m2"], 0.25);
+  EXPECT_EQ(m["noise_variance"], 0.25) << "the label says what ran";
+  EXPECT_EQ(m["team"], "directed x2");
+  ASSERT_TRUE(m["time_to_first_goal_s"].is_number());
+  EXPECT_LE(m["time_to_first_goal_s"].get<double>(), 0.2) << "the robots start in the goal zone";
+  // --robots and --noise-variance override the world file: random poses in the home zone
+  const fs::path overridden = dir_.path() / "overridden";
+  ASSERT_EQ(Trial({"--world", world.string(), "--controller", "directed", "--window", "5", "--robots", "3",
+                   "--noise-variance", "0"}, overridden), 0);
+  const json o = ReadJson(overridden / "metrics.json");
+  EXPECT_EQ(o["robots"], 3);
+  EXPECT_EQ(o["noise"]["position_variance_m2"], 0.0);
+  ASSERT_TRUE(o["time_to_first_goal_s"].is_number());
+  EXPECT_GT(o["time_to_first_goal_s"].get<double>(), 3.0) << "from the home zone, 30 m away";
+}
+
+TEST_F(TrialTest, ACustomControllerThatNeverJoinsIsABrokenRobot) {
+  // the custom controller exits 0 at once without joining; its robot never moves
+  const fs::path out = dir_.path() / "never-joined";
+  EXPECT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--window", "5",
+                   "--time-limit", "30", "--start-timeout", "2", "--custom", "1:true"}, out), 0);
+  const json m = ReadJson(out / "metrics.json");
+  EXPECT_EQ(m["team"], "directed x2 + custom x1");
+  EXPECT_EQ(m["controller"], "directed");
+  EXPECT_EQ(m["robots_claimed"], 2);
+  EXPECT_EQ(m["broken_robots"], 1);
+  EXPECT_EQ(m["unclaimed_robots"], json::array({0})) << "the built-in controllers claim their own indices, 1 and 2";
+  const json& r = m["per_robot"][0];
+  EXPECT_TRUE(r["broken"].get<bool>());
+  EXPECT_EQ(r["broken_reason"], "unclaimed");
+  EXPECT_EQ(r["broken_tick"], 0);
+  std::ifstream log(dir_.path() / "trial.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("1 robot(s) never claimed ([0])"), std::string::npos) << text;
+}
+
+TEST_F(TrialTest, KillingTheLauncherEndsWhatACustomCommandStarted) {
+  // the custom command starts a helper of its own, then becomes a controller
+  const std::string seconds = std::to_string(7000 + ::getpid() % 1000) + ".5";
+  const std::string helper = std::string("sleep") + '\0' + seconds;  // its /proc cmdline
+  const std::string custom = "1:sleep " + seconds + " & exec " + std::string(ARENA_BIN_DIR) +
+                             "/arena-controller --type directed --server {server} --robot {robot}";
+  for (int signo : {SIGKILL, SIGTERM}) {
+    const fs::path out = dir_.path() / ("custom-killed-" + std::to_string(signo));
+    launch::ChildProcess trial({std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet",
+                                "--world", Maps("easy"), "--controller", "directed", "--robots", "2", "--mode",
+                                "realtime", "--time-limit", "600", "--custom", custom},
+                               (dir_.path() / "custom-killed.log").string());
+    for (int i = 0; i < 100 && ProcessesMentioning(helper).empty(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_EQ(ProcessesMentioning(helper).size(), 1u) << "the custom command's helper runs";
+    ::kill(trial.pid(), signo);
+    ASSERT_TRUE(trial.Wait(20));
+    for (int i = 0; i < 50 && !ProcessesMentioning(helper).empty(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    EXPECT_TRUE(ProcessesMentioning(helper).empty()) << "signal " << signo;
+    ExpectNoProcessLeft(out);
+    for (int pid : ProcessesMentioning(helper)) ::kill(pid, SIGKILL);
   }
 }
 
