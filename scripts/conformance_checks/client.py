@@ -270,7 +270,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
         due_at: Dict[int, List[Tuple[int, int]]] = {F: [(other, 0), (other, 1)], F + 3: [(other, 2)]}
         fetches: List[Tuple[int, List[Tuple[int, int]]]] = []
         attached: List[Tuple[int, CrumbDatagram]] = []
-        reports: List[Tuple[int, Report]] = []
+        reports: List[Tuple[int, int, Report]] = []  # (last tick answered, tick being handled, report)
         headings: Dict[Tuple[int, int], float] = {}  # (robot, tick): the heading its sensor message gave
         problems: Dict[str, List[str]] = {"demand": [], "fetch": [], "own": [], "report": []}
         demands = 0
@@ -351,7 +351,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                                                  f"crumbs_due {due}")
                     peer.send(Datagrams(items=[held[tuple(i)] for i in m.ids if tuple(i) in held]))
                 elif isinstance(m, Report):
-                    reports.append((last_tick, m))
+                    reports.append((last_tick, k, m))
                     if m.robot not in owned:
                         problems["report"].append(f"report for robot {m.robot}, not one of {owned}")
                 elif isinstance(m, Bye):
@@ -448,8 +448,10 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                 return 0
             return sum(len(held[i].crumbs) for tt, ids in due_at.items() if tt <= t for i in ids if i in held)
 
-        wrong = [(t, r.values["crumbs_received"], expected_received(t)) for t, r in reports
-                 if "crumbs_received" in r.values and t >= 0 and r.values["crumbs_received"] != expected_received(t)]
+        # a report describes the last tick answered (sent after its demand) or the tick being handled (before it)
+        wrong = [(k, r.values["crumbs_received"], expected_received(k)) for t, k, r in reports
+                 if "crumbs_received" in r.values and k >= 0
+                 and r.values["crumbs_received"] not in (expected_received(t), expected_received(k))]
         if problems["report"]:
             res.fail("reports", "; ".join(problems["report"][:5]))
         elif wrong:
@@ -457,7 +459,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                                 f"the client applied (tick, reported, expected): {wrong[:4]}; decoys by UDP "
                                 "(another run, malformed, too long, another version) must be dropped, and a "
                                 "client that does not use the crumb channel applies none")
-        elif any("crumbs_received" in r.values for _, r in reports):
+        elif any("crumbs_received" in r.values for _, _, r in reports):
             res.ok("reports", f"{len(reports)} reports; crumbs_received matches the announced crumbs at every "
                               "report (decoys of another run / malformed / too long / v 2 dropped, "
                               "unannounced ones held)")

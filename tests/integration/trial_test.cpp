@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <set>
+
 #include "arena_processes.h"
 
 namespace arena::testing {
@@ -65,6 +67,36 @@ TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
   const fs::path other = dir_.path() / "ant-other";
   ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "6", "--window", "30"}, other), 0);
   EXPECT_NE(ReadJson(other / "metrics.json")["state_hash"], runs[0]["state_hash"]);
+}
+
+// protocol/PROTOCOL.md section 8: the metrics fields that may differ between two lockstep runs
+// of the same seed (clocks, the run id, the machine's ports and paths, what UDP and the session
+// queues did); every other field of metrics.json is the same
+const std::regex kVaryingMetrics(
+    R"(^/(run|wall_s|real_time_factor|trial_wall_s|tick_work_ms/.*|tick_lateness_ms/.*|commands/.*|problems/.*|)"
+    R"(sessions/.*|crumb_channel/(datagrams_heard|fetches|malformed_dropped|foreign_run_dropped)|)"
+    R"(per_robot/[0-9]+/report/datagrams_fetched)$)");
+
+TEST_F(TrialTest, SameSeedLockstepRunsAgreeOnEveryDeterministicMetric) {
+  std::vector<json> runs;
+  for (int i = 0; i < 2; ++i) {
+    const fs::path out = dir_.path() / ("same-seed-" + std::to_string(i));
+    ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "5", "--seed", "11", "--window",
+                     "20"}, out), 0);
+    runs.push_back(ReadJson(out / "metrics.json").flatten());
+  }
+  size_t compared = 0;
+  std::set<std::string> keys;
+  for (const auto& run : runs)
+    for (const auto& [key, value] : run.items()) keys.insert(key);
+  for (const auto& key : keys) {
+    if (std::regex_match(key, kVaryingMetrics)) continue;
+    ++compared;
+    EXPECT_EQ(runs[0].value(key, json()), runs[1].value(key, json())) << key;
+  }
+  EXPECT_GT(compared, 100u) << "the per-robot fields and reports are compared too";
+  for (const char* key : {"/state_hash", "/per_robot/0/report/crumbs_received", "/crumb_channel/datagrams_stored"})
+    EXPECT_TRUE(keys.count(key)) << key;
 }
 
 TEST_F(TrialTest, BadArgumentsFailWithAMessage) {

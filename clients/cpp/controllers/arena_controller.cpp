@@ -77,13 +77,14 @@ int main(int argc, char** argv) {
       auto out = brain.Step(*sensor, received);
       std::vector<protocol::CrumbDatagram> sent;
       if (!out.announce.empty()) sent = channel.Broadcast(sensor->robot, out.announce);
-      link.SendDemand(sensor->robot, sensor->tick, out.command.speed_mps, out.command.turn_rate_radps, sent);
+      // the report goes before the demand: a lockstep run may end as soon as the last demand is in
       if (report_every > 0 && sensor->tick % report_every == 0) {
         auto values = brain.Report();
         values["datagrams_sent"] = double(channel.stats().datagrams_sent);
         values["datagrams_fetched"] = double(channel.stats().fetched);
         link.SendReport(sensor->robot, values);
       }
+      link.SendDemand(sensor->robot, sensor->tick, out.command.speed_mps, out.command.turn_rate_radps, sent);
     }
     link.Bye();
   } catch (const std::exception& e) {

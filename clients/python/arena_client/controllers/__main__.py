@@ -114,12 +114,13 @@ def main(argv: Optional[List[str]] = None) -> int:
             received = inbox.collect(sensor)
             out = brain.step(sensor, received)
             sent = channel.broadcast(sensor.robot, out.announce) if out.announce else []
-            link.send_demand(sensor.robot, sensor.tick, out.command.speed_mps, out.command.turn_rate_radps, sent)
+            # the report goes before the demand: a lockstep run may end as soon as the last demand is in
             if args.report_every > 0 and sensor.tick % args.report_every == 0:
                 values = brain.report()
                 values["datagrams_sent"] = float(channel.stats.datagrams_sent)
                 values["datagrams_fetched"] = float(channel.stats.fetched)
                 link.send_report(sensor.robot, values)
+            link.send_demand(sensor.robot, sensor.tick, out.command.speed_mps, out.command.turn_rate_radps, sent)
         link.bye()
         if link.end is None and link.closed:
             print("arena-py-controller: the server closed the connection", file=sys.stderr)
