@@ -64,14 +64,14 @@ def trial_argv(task: Task, cmd: list[str], out_dir: str, repo_root: str = REPO_R
                   "--time-limit", repr(float(task.time_limit_s)), "--quiet"]
 
 
-def set_pdeathsig(parent: int) -> None:
-    """Die (SIGTERM) when the parent dies, so a sweep killed with SIGKILL leaves no orphan trial
-    (arena-trial in turn takes down its server and controllers). The death signal only comes for
-    a parent that dies after prctl: if `parent` (the pid the caller had before forking) is
-    already gone, the process has been reparented and ends itself now."""
+def set_pdeathsig(parent: int, signo: int = signal.SIGTERM) -> None:
+    """Get signo when the parent dies, so a sweep killed with SIGKILL leaves no orphan worker or
+    trial. The death signal only comes for a parent that dies after prctl: if `parent` (the pid
+    the caller had before forking) is already gone, the process has been reparented and ends
+    itself now."""
     try:
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
-        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+        libc.prctl(1, signo)  # PR_SET_PDEATHSIG = 1
     except OSError:
         pass
     if os.getppid() != parent:
@@ -108,12 +108,14 @@ def run_trial(task: Task, out_root: str, cmd: list[str], binary_hash: str = "",
     log_path = os.path.join(out_dir, "runner.log")
     t0 = time.monotonic()
     error = None
+    # a trial whose worker died is not wanted any more: SIGKILL, not a clean stop that writes
+    # metrics nobody reads (arena-trial's watchdog then kills its server and controllers at once)
     me = os.getpid()
     try:
         with open(log_path, "wb") as log:
             proc = subprocess.Popen(argv, stdout=log, stderr=log, stdin=subprocess.DEVNULL,
                                     cwd=repo_root, start_new_session=True,
-                                    preexec_fn=(lambda: set_pdeathsig(me)) if pdeathsig else None)
+                                    preexec_fn=(lambda: set_pdeathsig(me, signal.SIGKILL)) if pdeathsig else None)
             try:
                 rc = proc.wait(timeout=timeout_s)
             except subprocess.TimeoutExpired:

@@ -559,10 +559,10 @@ def scenario_realtime(command: str, res: Results) -> None:
                 break
         if problems:
             res.fail("realtime", "; ".join(problems[:5]))
-        else:
-            res.check(len(answered) >= n // 2, "realtime",
-                      f"answered {len(answered)} of {n} realtime ticks (no crumbs_due), all published ones",
-                      f"answered only {len(answered)} of {n} realtime ticks")
+        elif len(answered) >= n // 2:
+            res.ok("realtime", f"answered {len(answered)} of {n} realtime ticks (no crumbs_due), all published ones")
+        else:  # section 7: SHOULD, since the newest demand stands until the next one
+            res.warn("realtime", f"answered only {len(answered)} of {n} realtime ticks")
         finish_session(peer, proc, res, "realtime_end", sent)
 
 
