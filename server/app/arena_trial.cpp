@@ -18,7 +18,6 @@
 #include <optional>
 #include <regex>
 
-#include "arena/core/error.h"
 #include "arena/core/world_def.h"
 #include "child_process.h"
 
@@ -124,7 +123,7 @@ int main(int argc, char** argv) {
   // the world file says how many robots, unless --robots overrides it
   int robots = 0;
   try {
-    robots = robots_option.value_or(arena::LoadWorldFile(world).robots.count);
+    robots = robots_option ? *robots_option : arena::LoadWorldFile(world).robots.count;
   } catch (const std::exception& e) {
     std::cerr << "arena-trial: " << e.what() << "\n";
     return 2;
@@ -156,8 +155,8 @@ int main(int argc, char** argv) {
   fs::remove(out / "metrics.json");
   const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
   std::vector<std::string> server_args = {
-      (bin / "arena-server").string(), "--world", world,
-      "--seed", std::to_string(seed), "--mode", mode, "--goal-window", std::to_string(window), "--time-limit", std::to_string(time_limit),
+      (bin / "arena-server").string(), "--world", world, "--seed", std::to_string(seed), "--mode", mode,
+      "--goal-window", std::to_string(window), "--time-limit", std::to_string(time_limit),
       "--deadline", std::to_string(deadline), "--speedup", std::to_string(speedup),
       "--metrics", (out / "server_metrics.json").string(), "--screenshot", (out / "final.png").string(),
       "--crumbs", (out / "crumbs.json").string(), "--progress-every", std::to_string(progress_every),
@@ -180,7 +179,8 @@ int main(int argc, char** argv) {
     LineReader reader{server.stdout_fd(), {}};
     std::string address;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (address.empty() && !g_signal) {
+    // also when interrupted: a server stopped before it handles signals would write no metrics
+    while (address.empty()) {
       for (const auto& line : reader.Read(100))
         if (line.rfind("arena-server listening", 0) == 0) address = line;
       if (server.Poll() || reader.eof || std::chrono::steady_clock::now() > give_up) {
