@@ -1,5 +1,5 @@
 add_executable(arena-server arena_server.cpp)
-target_link_libraries(arena-server PRIVATE arena::net arena::core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(arena-server PRIVATE arena::net arena::core arena::cli)
 if(ARENA_WITH_RENDER)
   target_link_libraries(arena-server PRIVATE arena::render)
   target_compile_definitions(arena-server PRIVATE ARENA_HAVE_RENDER)
@@ -7,12 +7,12 @@ endif()
 
 if(ARENA_WITH_RENDER)
   add_executable(arena-demo arena_demo.cpp)
-  target_link_libraries(arena-demo PRIVATE arena::core arena::render CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(arena-demo PRIVATE arena::core arena::render arena::cli nlohmann_json::nlohmann_json)
 endif()
 
 if(ARENA_BUILD_BENCH)
   add_executable(arena-bench arena_bench.cpp)
-  target_link_libraries(arena-bench PRIVATE arena::core CLI11::CLI11)
+  target_link_libraries(arena-bench PRIVATE arena::core arena::cli benchmark::benchmark)
 endif()
 
 # child processes that die with their parent: arena-trial's and the integration tests'
@@ -21,10 +21,10 @@ add_library(arena::launch ALIAS arena_launch)
 target_include_directories(arena_launch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(arena-trial arena_trial.cpp)
-target_link_libraries(arena-trial PRIVATE arena::launch CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(arena-trial PRIVATE arena::launch arena::cli nlohmann_json::nlohmann_json)
 
 if(ARENA_BUILD_BENCH)
   add_executable(arena-net-bench arena_net_bench.cpp)
-  target_link_libraries(arena-net-bench PRIVATE arena::launch arena::client arena::core CLI11::CLI11
+  target_link_libraries(arena-net-bench PRIVATE arena::launch arena::client arena::core arena::cli
                         nlohmann_json::nlohmann_json)
 endif()

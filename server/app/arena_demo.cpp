@@ -1,6 +1,5 @@
 // arena-demo: the core alone, headless: a world, in-process sonar wanderers, a picture and
 // metrics. (The full demo trial with controller processes is arena-trial.)
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -8,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "arena/cli.h"
 #include "arena/core/error.h"
 #include "arena/core/world.h"
 #include "arena/render/png_canvas.h"
@@ -15,7 +15,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"Run the Arena core headless with in-process wanderers; write a picture and metrics."};
-  std::string world_path = "maps/easy.yaml", out_dir = "out/demo";
+  std::string world_path = "maps/easy.yaml", out_dir = "out/demo", log_level = "info";
   uint64_t seed = 1;
   int robots = 0;
   double seconds = 60.0;
@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "random seed");
   app.add_option("--robots", robots, "number of robots (0: the world file's count)");
   app.add_option("--seconds", seconds, "simulated seconds");
+  arena::cli::AddStandardOptions(app, "arena-demo", log_level);
   CLI11_PARSE(app, argc, argv);
+  arena::cli::StartLogging("arena-demo", log_level);
   try {
     arena::WorldDef def = arena::LoadWorldFile(world_path);
     if (robots > 0) def.robots.count = robots;
@@ -57,8 +59,11 @@ int main(int argc, char** argv) {
     if (world.task().first_goal_s) m["time_to_first_goal_s"] = *world.task().first_goal_s;
     std::ofstream(std::filesystem::path(out_dir) / "metrics.json") << m.dump(2) << "\n";
     std::cout << m.dump(2) << "\nwrote " << out_dir << "/final.png and metrics.json\n";
+  } catch (const arena::LoadError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "arena-demo: " << e.what() << "\n";
+    spdlog::error("{}", e.what());
     return 1;
   }
   return 0;

@@ -3,7 +3,6 @@
 // lockstep: ticks per second with N trivial controller processes (one robot each);
 // realtime: tick lateness p50/p99 (ms) with many robots, several per connection.
 // The trivial controller is this program started with --client.
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -11,6 +10,7 @@
 #include <iostream>
 #include <memory>
 
+#include "arena/cli.h"
 #include "arena/client/client.h"
 #include "arena/core/map.h"
 #include "arena/core/scenes.h"
@@ -55,11 +55,11 @@ fs::path WriteWorld(const fs::path& dir, const std::string& map, int n) {
 }
 
 nlohmann::json Run(const fs::path& self, const fs::path& dir, const fs::path& world, const std::vector<std::string>& mode,
-                   int robots, int connections) {
+                   int robots, int connections, const std::string& log_level) {
   using arena::launch::ChildProcess;
   const fs::path metrics = dir / "metrics.json";
   std::vector<std::string> args = {(self.parent_path() / "arena-server").string(), "--world", world.string(),
-                                   "--metrics", metrics.string(), "--log-level", "warn",
+                                   "--metrics", metrics.string(), "--log-level", log_level,
                                    "--max-connections", std::to_string(connections + 8)};
   args.insert(args.end(), mode.begin(), mode.end());
   ChildProcess server(args, (dir / "server.log").string(), true);
@@ -80,33 +80,22 @@ nlohmann::json Run(const fs::path& self, const fs::path& dir, const fs::path& wo
   return nlohmann::json::parse(in);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Benchmark arena-server with real controller processes."};
-  std::string client_address, map = "maps/easy.png";
-  int count = 1;
-  double seconds = 20.0;
-  app.add_option("--client", client_address, "(internal) run as a trivial controller of this server");
-  app.add_option("--count", count, "(internal) robots the trivial controller drives");
-  app.add_option("--map", map, "base bitmap")->check(CLI::ExistingFile);
-  app.add_option("--seconds", seconds, "simulated seconds per lockstep case");
-  CLI11_PARSE(app, argc, argv);
-  if (!client_address.empty()) return RunClient(client_address, count);
-
+// the lockstep and realtime cases, one CSV row per figure
+void Bench(const std::string& map, double seconds, const std::string& log_level) {
   const fs::path self = fs::canonical("/proc/self/exe");
   const fs::path dir = fs::temp_directory_path() / ("arena-net-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::cout << "scenario,robots,connections,value,unit" << std::endl;
   // lockstep: one process per robot, as the paper runs them
   for (int n : {5, 20}) {
-    const auto m = Run(self, dir, WriteWorld(dir, map, n), {"--mode", "lockstep", "--time-limit", std::to_string(seconds)}, n, n);
+    const auto m = Run(self, dir, WriteWorld(dir, map, n), {"--mode", "lockstep", "--time-limit", std::to_string(seconds)}, n, n,
+                       log_level);
     std::cout << "lockstep_ticks_per_s," << n << "," << n << "," << m["ticks"].get<double>() / m["wall_s"].get<double>()
               << ",ticks/s" << std::endl;
   }
   // realtime: 10 s of wall time, robots spread over a few connections
   for (auto [n, conns] : {std::pair{100, 4}, std::pair{1000, 10}}) {
-    const auto m = Run(self, dir, WriteWorld(dir, map, n), {"--mode", "realtime", "--time-limit", "10"}, n, conns);
+    const auto m = Run(self, dir, WriteWorld(dir, map, n), {"--mode", "realtime", "--time-limit", "10"}, n, conns, log_level);
     std::cout << "realtime_lateness_p50," << n << "," << conns << "," << m["tick_lateness_ms"]["p50"] << ",ms\n"
               << "realtime_lateness_p99," << n << "," << conns << "," << m["tick_lateness_ms"]["p99"] << ",ms\n"
               << "realtime_tick_work_p50," << n << "," << conns << "," << m["tick_work_ms"]["p50"] << ",ms\n"
@@ -115,5 +104,28 @@ int main(int argc, char** argv) {
               << std::endl;
   }
   fs::remove_all(dir);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Benchmark arena-server with real controller processes."};
+  std::string client_address, map = "maps/easy.png", log_level = "warn";
+  int count = 1;
+  double seconds = 20.0;
+  app.add_option("--client", client_address, "(internal) run as a trivial controller of this server");
+  app.add_option("--count", count, "(internal) robots the trivial controller drives");
+  app.add_option("--map", map, "base bitmap")->check(CLI::ExistingFile);
+  app.add_option("--seconds", seconds, "simulated seconds per lockstep case");
+  arena::cli::AddStandardOptions(app, "arena-net-bench", log_level);  // also arena-server's level
+  CLI11_PARSE(app, argc, argv);
+  arena::cli::StartLogging("arena-net-bench", log_level);
+  try {
+    if (!client_address.empty()) return RunClient(client_address, count);
+    Bench(map, seconds, log_level);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
   return 0;
 }

@@ -1,12 +1,11 @@
 // arena-server: loads a world and serves robot controllers over TCP (protocol/PROTOCOL.md).
 // The first stdout line says where it listens:
 //   arena-server listening tcp=HOST:PORT udp=PORT run=RUNID
-#include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
 
+#include "arena/cli.h"
 #include "arena/core/error.h"
 #include "arena/core/world.h"
 #include "arena/net/server.h"
@@ -43,12 +42,9 @@ int main(int argc, char** argv) {
   app.add_option("--metrics", opt.metrics_path, "write metrics (JSON) at the end");
   app.add_option("--crumbs", opt.crumbs_path, "write the crumbs alive at the end (JSON [[x, y, heading], ...])");
   app.add_option("--progress-every", opt.progress_every_s, "print a progress line on stdout every this many simulated s");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+  arena::cli::AddStandardOptions(app, "arena-server", log_level);
   CLI11_PARSE(app, argc, argv);
-
-  auto logger = spdlog::stderr_color_mt("arena-server");
-  spdlog::set_default_logger(logger);
-  spdlog::set_level(spdlog::level::from_str(log_level));
+  arena::cli::StartLogging("arena-server", log_level);
   opt.mode = mode == "realtime" ? arena::protocol::Mode::kRealtime : arena::protocol::Mode::kLockstep;
   opt.world_name = world_path;
   try {

@@ -2,7 +2,6 @@
 // process per robot, waits for the end (first goal + window, section 5.2.2), and writes
 // DIR/metrics.json and DIR/final.png (crumbs drawn, Figure 3). Exits non-zero on failure,
 // and never leaves a child process behind.
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <poll.h>
 #include <unistd.h>
@@ -15,6 +14,7 @@
 #include <memory>
 #include <regex>
 
+#include "arena/cli.h"
 #include "child_process.h"
 
 namespace fs = std::filesystem;
@@ -81,7 +81,7 @@ double Sum(const json& robots, const char* key) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run one trial: arena-server plus one controller process per robot."};
-  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial";
+  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial", log_level = "info";
   int robots = 10;
   uint64_t seed = 1;
   double noise = 0.0, window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
   app.add_flag("--video", video, "also record DIR/run.avi");
   app.add_flag("--quiet", quiet, "no progress output");
+  arena::cli::AddStandardOptions(app, "arena-trial", log_level);  // passed on to arena-server
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Custom> customs;
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
       "--deadline", std::to_string(deadline), "--speedup", std::to_string(speedup),
       "--metrics", (out / "server_metrics.json").string(), "--screenshot", (out / "final.png").string(),
       "--crumbs", (out / "crumbs.json").string(), "--progress-every", std::to_string(progress_every),
-      "--start-timeout", "60"};
+      "--start-timeout", "60", "--log-level", log_level};
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
   int failures = 0;
   std::vector<std::string> problems;

@@ -5,4 +5,4 @@ target_include_directories(arena_controllers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(arena_controllers PUBLIC arena::protocol arena::rng)
 
 add_executable(arena-controller arena_controller.cpp)
-target_link_libraries(arena-controller PRIVATE arena::controllers arena::client CLI11::CLI11)
+target_link_libraries(arena-controller PRIVATE arena::controllers arena::client arena::cli)

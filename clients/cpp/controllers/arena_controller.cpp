@@ -1,11 +1,9 @@
 // arena-controller: one of the paper's controllers (Random, Directed, Ant) driving one robot
 // (or several) of an arena-server, over TCP, with crumbs on the UDP broadcast channel.
-#include <CLI/CLI.hpp>
-
 #include <csignal>
-#include <iostream>
 #include <memory>
 
+#include "arena/cli.h"
 #include "arena/client/client.h"
 #include "arena/client/crumb_channel.h"
 #include "controller.h"
@@ -17,7 +15,7 @@ volatile std::sig_atomic_t g_stop = 0;
 int main(int argc, char** argv) {
   using namespace arena;
   CLI::App app{"A robot controller of the paper: random, directed or ant."};
-  std::string type = "ant", server = "127.0.0.1:0", name;
+  std::string type = "ant", server = "127.0.0.1:0", name, log_level = "info";
   uint64_t seed = 1;
   std::vector<int> robots;
   int count = 1, report_every = 10;
@@ -49,7 +47,9 @@ int main(int argc, char** argv) {
   app.add_option("--crumb-radius", a.radius_m, "Ant: crumbs within this radius count, m (ours)")->capture_default_str();
   app.add_option("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")->capture_default_str();
   app.add_option("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")->capture_default_str();
+  cli::AddStandardOptions(app, "arena-controller", log_level);
   CLI11_PARSE(app, argc, argv);
+  cli::StartLogging("arena-controller", log_level);
   std::signal(SIGTERM, [](int) { g_stop = 1; });
   std::signal(SIGINT, [](int) { g_stop = 1; });
 
@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     }
     link.Bye();
   } catch (const std::exception& e) {
-    std::cerr << "arena-controller: " << e.what() << "\n";
+    spdlog::error("{}", e.what());
     return 1;
   }
   return 0;

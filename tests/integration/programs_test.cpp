@@ -1,0 +1,75 @@
+// Every program's --version, and the exit codes README.md documents, on the real binaries.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <string>
+#include <vector>
+
+#include "arena/version.h"
+#include "arena_processes.h"
+
+namespace arena::testing {
+namespace {
+
+struct Outcome {
+  int status;
+  std::string out;
+};
+
+class ProgramsTest : public ::testing::Test {
+ protected:
+  // runs a program of the build to completion: its exit status and stdout
+  Outcome Run(const std::string& program, const std::vector<std::string>& args) {
+    std::vector<std::string> argv = {std::string(ARENA_BIN_DIR) + "/" + program};
+    argv.insert(argv.end(), args.begin(), args.end());
+    launch::ChildProcess p(argv, (dir_.path() / (program + ".log")).string(), true);
+    std::string out;
+    char buffer[4096];
+    for (ssize_t n; (n = ::read(p.stdout_fd(), buffer, sizeof buffer)) > 0;) out.append(buffer, size_t(n));
+    return {p.Wait(120).value_or(-1), out};
+  }
+  std::string BadWorld() { return dir_.Write("bad.yaml", "map:\n  ascii: |\n    ###\n  resolution_m: -1\n").string(); }
+  ScratchDir dir_;
+};
+
+TEST_F(ProgramsTest, EveryProgramPrintsTheProjectVersion) {
+  std::vector<std::string> programs = {"arena-server", "arena-trial", "arena-controller"};
+#ifdef ARENA_HAVE_BENCH
+  programs.insert(programs.end(), {"arena-bench", "arena-net-bench"});
+#endif
+#ifdef ARENA_HAVE_RENDER
+  programs.push_back("arena-demo");
+#endif
+  for (const std::string& program : programs) {
+    const Outcome o = Run(program, {"--version"});
+    EXPECT_EQ(o.status, 0) << program;
+    EXPECT_EQ(o.out, program + " " + kVersion + "\n") << program;
+  }
+}
+
+TEST_F(ProgramsTest, ABadWorldFileExitsWithTwo) {
+  EXPECT_EQ(Run("arena-server", {"--world", BadWorld(), "--port", "0"}).status, 2);
+#ifdef ARENA_HAVE_RENDER
+  EXPECT_EQ(Run("arena-demo", {"--world", BadWorld(), "--out", (dir_.path() / "demo").string()}).status, 2);
+#endif
+}
+
+TEST_F(ProgramsTest, UsageErrorsExitWithCli11Codes) {
+  EXPECT_EQ(Run("arena-server", {}).status, 106) << "--world is required";
+  EXPECT_EQ(Run("arena-server", {"--world", BadWorld(), "--log-level", "loud"}).status, 105) << "not a level";
+  EXPECT_EQ(Run("arena-controller", {"--server", "127.0.0.1:1", "--no-such-option"}).status, 109);
+  EXPECT_EQ(Run("arena-trial", {"--custom", "two:cmd", "--out", (dir_.path() / "t").string()}).status, 2)
+      << "a --custom that is not K:CMD";
+}
+
+TEST_F(ProgramsTest, AControllerWithNoServerExitsWithOne) {
+  // port 1 on loopback: nothing listens there, the connection is refused
+  EXPECT_EQ(Run("arena-controller", {"--server", "127.0.0.1:1"}).status, 1);
+}
+
+TEST_F(ProgramsTest, ATrialWhoseServerCannotStartExitsWithOne) {
+  EXPECT_EQ(Run("arena-trial", {"--world", BadWorld(), "--quiet", "--out", (dir_.path() / "t").string()}).status, 1);
+}
+
+}  // namespace
+}  // namespace arena::testing
