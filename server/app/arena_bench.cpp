@@ -1,17 +1,19 @@
-// arena-bench: speed of the core alone (no sockets), as CSV rows
+// arena-bench: speed of the core alone (no sockets), measured by Google Benchmark, printed as CSV rows
 //   scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick
 // on worlds like the easy map scaled to keep the density of 20 robots in 33.33 m square.
 // Scenario "paper": the sensors the paper's controllers use (pose, compass, speeds, sonar,
 // regions, landmarks); "table1": all of Table 1 including the 361-beam laser; "physics": no
 // sensors (Box2D alone, with robots that, sensing nothing, barely move). The last two columns
-// split each tick into its phases (World::step_times).
+// split each tick into its phases (World::step_times). With --console, Google Benchmark's own
+// table, which also shows us_per_robot_tick; --benchmark_* options are Google Benchmark's.
 // With --accuracy it prints what fewer physics substeps cost in accuracy instead.
-#include <CLI/CLI.hpp>
+#include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cmath>
 #include <iostream>
 
+#include "arena/cli.h"
+#include "arena/core/error.h"
 #include "arena/core/map.h"
 #include "arena/core/scenes.h"
 #include "arena/core/world.h"
@@ -19,14 +21,9 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-struct Speed {
-  double ticks_per_s;
-  double physics_ms, sensors_ms;  // per tick, from World::step_times
-};
-
-Speed Measure(arena::World& world, double min_wall_s, int min_ticks) {
+// one benchmark case: the robots wander for as many ticks as Google Benchmark asks
+void Tick(benchmark::State& state, const arena::WorldDef& def) {
+  arena::World world(def, 42);
   arena::Rng rng(5, 5);
   auto drive = [&] {
     for (int i = 0; i < world.robot_count(); ++i) {
@@ -37,18 +34,44 @@ Speed Measure(arena::World& world, double min_wall_s, int min_ticks) {
     world.Step();
   };
   for (int i = 0; i < 5; ++i) drive();  // warm-up
-  const auto start = Clock::now();
-  int ticks = 0;
-  double elapsed = 0, physics_s = 0, sensors_s = 0;
-  while (ticks < min_ticks || elapsed < min_wall_s) {
+  double physics_s = 0, sensors_s = 0;
+  for (auto _ : state) {
     drive();
-    ++ticks;
     physics_s += world.step_times().physics_s;
     sensors_s += world.step_times().sensors_s;
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   }
-  return {ticks / elapsed, 1e3 * physics_s / ticks, 1e3 * sensors_s / ticks};
+  using C = benchmark::Counter;
+  const double robots = world.robot_count();
+  state.counters["robots"] = robots;
+  state.counters["substeps"] = world.substeps();
+  state.counters["ticks_per_s"] = C(1.0, C::kIsIterationInvariantRate);
+  state.counters["real_time_factor"] = C(def.physics.tick_s, C::kIsIterationInvariantRate);
+  state.counters["us_per_robot_tick"] = C(robots * 1e-6, C::kIsIterationInvariantRate | C::kInvert);
+  state.counters["physics_ms_per_tick"] = C(1e3 * physics_s, C::kAvgIterations);
+  state.counters["sensors_ms_per_tick"] = C(1e3 * sensors_s, C::kAvgIterations);
 }
+
+// prints each case as one CSV row of the columns bench/run and bench/ab read
+class CsvRows : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override {
+    std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick\n";
+    return true;
+  }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs) {
+      if (run.error_occurred) {
+        std::cerr << run.benchmark_name() << ": " << run.error_message << "\n";
+        continue;
+      }
+      const std::string name = run.benchmark_name();
+      const auto& c = run.counters;
+      std::cout << name.substr(0, name.find('/')) << "," << c.at("robots").value << "," << c.at("substeps").value << ","
+                << c.at("ticks_per_s").value << "," << c.at("real_time_factor").value << ","
+                << c.at("physics_ms_per_tick").value << "," << c.at("sensors_ms_per_tick").value << std::endl;
+    }
+  }
+};
 
 // one robot driving a fixed arc in open space for 10 s: endpoint error against the exact
 // circle; the deepest penetration of a robot driven head-on into a wall; and whether two
@@ -87,24 +110,32 @@ void Accuracy(int substeps, double speed) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);  // takes the --benchmark_* options out of argv
   CLI::App app{"Benchmark the Arena core alone."};
-  std::string map_path = "maps/easy.png";
+  std::string map_path = "maps/easy.png", log_level = "info";
   double resolution = 0.1001, min_wall_s = 2.0;
   std::vector<int> robots = {20, 100, 1000, 10000};
   std::vector<std::string> scenarios = {"paper", "table1"};
   int substeps = arena::PhysicsDef{}.substeps;
-  bool accuracy = false;
+  bool accuracy = false, console = false;
   app.add_option("--map", map_path, "base bitmap (black = occupied)")->check(CLI::ExistingFile);
   app.add_option("--resolution", resolution, "metres per pixel of the base bitmap");
   app.add_option("--robots", robots, "robot counts")->delimiter(',');
-  app.add_option("--scenarios", scenarios, "paper and/or table1")->delimiter(',');
+  app.add_option("--scenarios", scenarios, "paper, table1 and/or physics")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"paper", "table1", "physics"}));
   app.add_option("--substeps", substeps, "physics substeps per tick (0: auto)");
   app.add_option("--min-seconds", min_wall_s, "minimum wall time per case");
   app.add_flag("--accuracy", accuracy, "print accuracy versus substeps instead");
+  app.add_flag("--console", console, "Google Benchmark's console table instead of CSV rows");
+  arena::cli::AddStandardOptions(app, "arena-bench", log_level);
   CLI11_PARSE(app, argc, argv);
+  arena::cli::StartLogging("arena-bench", log_level);
 
   if (accuracy) {
-    std::cout << "scenario,max_speed_mps,substeps,arc_endpoint_error_m,wall_penetration_max_m,wall_penetration_resting_m,head_on_tunnelled\n";
+    std::cout
+        << "scenario,max_speed_mps,substeps,arc_endpoint_error_m,wall_penetration_max_m,wall_penetration_resting_m,"
+           "head_on_tunnelled\n";
     for (double speed : {1.6, 4.0})
       for (int s : {1, 2, 4, 10, 50}) Accuracy(s, speed);
     return 0;
@@ -113,19 +144,36 @@ int main(int argc, char** argv) {
   bitmap.image = map_path;
   bitmap.resolution_m = resolution;
   bitmap.occupied_thresh = bitmap.free_thresh = 0.5;
-  const arena::OccupancyGrid base = arena::LoadBitmap(bitmap);
-  std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick\n";
+  arena::OccupancyGrid base;
+  try {
+    base = arena::LoadBitmap(bitmap);
+  } catch (const arena::LoadError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   for (const std::string& scenario : scenarios)
     for (int n : robots) {
       arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
       def.physics.substeps = substeps;
       def.robots.sensors.laser = scenario == "table1";
-      if (scenario == "physics") def.robots.sensors = {false, false, false, false, false, false, false};
-      arena::World world(def, 42);
-      const Speed speed = Measure(world, min_wall_s, 20);
-      std::cout << scenario << "," << n << "," << world.substeps() << "," << speed.ticks_per_s << ","
-                << speed.ticks_per_s * def.physics.tick_s << "," << speed.physics_ms << "," << speed.sensors_ms
-                << std::endl;
+      if (scenario == "physics")
+        def.robots.sensors = {.position = false,
+                              .compass = false,
+                              .odometry = false,
+                              .sonar = false,
+                              .laser = false,
+                              .regions = false,
+                              .landmarks = false};
+      benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)
+          ->UseRealTime()
+          ->MinTime(min_wall_s)
+          ->Unit(benchmark::kMillisecond);
     }
+  CsvRows rows;
+  if (console)
+    benchmark::RunSpecifiedBenchmarks();
+  else
+    benchmark::RunSpecifiedBenchmarks(&rows);
+  benchmark::Shutdown();
   return 0;
 }
