@@ -10,9 +10,17 @@ sys.path.insert(0, SCRIPTS_DIR)
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 FAKE_TRIAL = os.path.join(TESTS_DIR, "fake_trial.py")
-REAL_TRIAL = os.path.join(REPO_ROOT, "build", "bin", "arena-trial")
-HAVE_REAL = os.access(REAL_TRIAL, os.X_OK)
-needs_real = pytest.mark.skipif(not HAVE_REAL, reason=f"{REAL_TRIAL} does not exist: build first")
+sys.path.insert(0, os.path.join(REPO_ROOT, "tests", "python"))
+import arena_run  # noqa: E402  ($ARENA_BIN_DIR or build/bin)
+
+REAL_TRIAL = str(arena_run.BIN / "arena-trial")
+needs_real = pytest.mark.usefixtures("real_trial")
+
+
+@pytest.fixture
+def real_trial():
+    """The build's arena-trial: fails the test if the build is there without it, skips if there is no build."""
+    return str(arena_run.built("arena-trial"))
 
 
 @pytest.fixture

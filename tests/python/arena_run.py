@@ -1,13 +1,13 @@
 """Helpers for the Python tests and scripts: start a real arena-server on port 0 and controller processes.
 
-Not a test module (no ``test_`` prefix); imported by the tests and by scripts/compare_ant.py.
+Not a test module (no ``test_`` prefix); imported by the tests of tests/python and scripts/tests.
+The programs are those of $ARENA_BIN_DIR (ctest sets it to the build's bin directory), or of build/bin.
 """
 from __future__ import annotations
 
 import json
 import os
 import re
-import shlex
 import subprocess
 import sys
 import time
@@ -16,12 +16,24 @@ from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
 ROOT = Path(__file__).resolve().parents[2]
-BIN = ROOT / "build" / "bin"
+BIN = Path(os.environ.get("ARENA_BIN_DIR") or ROOT / "build" / "bin")
 SERVER = BIN / "arena-server"
 CPP_CONTROLLER = BIN / "arena-controller"
 PYTHON = sys.executable
 EASY = ROOT / "maps" / "easy.yaml"
 _LISTENING = re.compile(r"arena-server listening tcp=([^ :]+):(\d+) udp=(\d+) run=(\S+)")
+
+
+def built(name: str) -> Path:
+    """The program `name` of the build; fails the test if the build is there without it, skips if there is no build."""
+    import pytest
+
+    path = BIN / name
+    if path.exists():
+        return path
+    if "ARENA_BIN_DIR" in os.environ or BIN.is_dir():
+        pytest.fail(f"{name} is missing from the build in {BIN} (cmake --build build)")
+    pytest.skip(f"there is no build in {BIN} (cmake --build build)")
 
 
 @dataclass
@@ -132,7 +144,3 @@ def lockstep_run(controller: str, robots: int, seed: int, time_limit_s: float, m
         server.stop()
     return server.metrics()
 
-
-def shell_split(command: str) -> List[str]:
-    """Splits a command line as a POSIX shell would (no expansion)."""
-    return shlex.split(command)

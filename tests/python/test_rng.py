@@ -1,12 +1,10 @@
 """arena_client.Rng against the C++ arena::Rng (server/include/arena/core/rng.h).
 
-The reference values were printed by tests/python/cpp_reference/reference.cpp:
+The reference values were printed by tests/python/cpp_reference/reference.cpp (CMake target arena-test-reference):
 
-    g++ -std=c++20 -O1 -Iserver/include -Iprotocol/include -Iprotocol/src \\
-        tests/python/cpp_reference/reference.cpp build/protocol/libarena_protocol.a -o build/reference
-    build/reference rng SEED STREAM N    # per line: Next(), Uniform(-pi, pi), Normal() of three fresh generators
+    build/bin/arena-test-reference rng SEED STREAM N    # per line: Next(), Uniform(-pi, pi), Normal() of three fresh generators
 
-test_rng_matches_cpp_live builds that program and compares longer streams when a compiler is available.
+test_rng_matches_cpp_live runs that program on longer streams.
 """
 from __future__ import annotations
 

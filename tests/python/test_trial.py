@@ -1,4 +1,4 @@
-"""A mixed-language trial with build/bin/arena-trial: 5 Python Ants and 5 C++ Ants on 'easy' share one crumb trail.
+"""A mixed-language trial with arena-trial: 5 Python Ants and 5 C++ Ants on 'easy' share one crumb trail.
 
 Crumbs announced by robots of each language reach robots of both; the run delivers; and since the Python Ant is a
 bit-exact twin of the C++ one, the mixed trial is the very same run as the all-C++ trial with the same seed.
@@ -9,17 +9,15 @@ import json
 import subprocess
 import sys
 
-import pytest
 
 import arena_run as R
 
-TRIAL = R.BIN / "arena-trial"
 PY_ANT = (f"{sys.executable} -m arena_client.controllers --type ant --server {{server}} --robot {{robot}} "
           "--seed {seed} --name py-ant")
 
 
 def trial(out, *extra):
-    done = subprocess.run([str(TRIAL), "--world", str(R.EASY), "--controller", "ant", "--robots", "10", "--seed",
+    done = subprocess.run([str(R.built("arena-trial")), "--world", str(R.EASY), "--controller", "ant", "--robots", "10", "--seed",
                            "1", "--mode", "lockstep", "--out", str(out), "--quiet", *extra],
                           capture_output=True, text=True, timeout=300, cwd=R.ROOT)
     assert done.returncode == 0, done.stderr
@@ -27,8 +25,6 @@ def trial(out, *extra):
 
 
 def test_mixed_language_trial_shares_one_trail(tmp_path):
-    if not TRIAL.exists():
-        pytest.skip("build/bin/arena-trial is not built")
     mixed = trial(tmp_path / "mixed", "--custom", f"5:{PY_ANT}")
     assert (tmp_path / "mixed" / "final.png").exists()
     assert mixed["controller_failures"] == 0 and mixed["broken_robots"] == 0 and not mixed["problems"]

@@ -2,7 +2,7 @@
 //   reference rng SEED STREAM N     N lines "next uniform(-pi,pi) normal" of three generators Rng(SEED, STREAM)
 //   reference doubles               reads 16-hex-digit bit patterns, one a line, prints AppendDouble of each
 //   reference chunk RUN SENDER SEQ MAX  reads crumbs "x y h t" (as bit patterns), prints EncodeDatagram of each chunk
-// Build: g++ -std=c++20 -O1 -Iserver/include -Iprotocol/include -Iprotocol/src reference.cpp build/protocol/libarena_protocol.a
+// Built by CMake as arena-test-reference (tests/CMakeLists.txt).
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>

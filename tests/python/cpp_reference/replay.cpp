@@ -1,7 +1,7 @@
 // Replays recorded controller inputs through the C++ controllers, for the Python twin's tests (tests/python).
 // stdin: JSON lines {"robot": id, "sensor": "<sensor line>", "received": ["<datagram>", ...]}.
 // stdout: one line per input, "speed turn announce_count" with the doubles as %a hex floats.
-// Usage: replay TYPE SEED
+// Usage: replay TYPE SEED. Built by CMake as arena-test-replay (tests/CMakeLists.txt).
 #include <cstdio>
 #include <iostream>
 #include <map>
