@@ -41,7 +41,4 @@ class ChildProcess {
   std::string command_;
 };
 
-/// Splits a command line into words the way a simple shell would (quotes, backslashes).
-std::vector<std::string> SplitCommand(const std::string& command);
-
 }  // namespace arena::launch

@@ -329,6 +329,7 @@ TEST(Decode, ParsesVersions) {
   }
   EXPECT_TRUE(IsCompatible({1, 9}));
   EXPECT_FALSE(IsCompatible({2, 0}));
+  EXPECT_EQ(ParseVersion(kVersion), (Version{kVersionMajor, kVersionMinor})) << "the text sent is the version's numbers";
 }
 
 // malformed input: code and the field the message names

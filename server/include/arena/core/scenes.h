@@ -1,5 +1,5 @@
 #pragma once
-// Worlds shared by the benchmark, the tests and the demo (Box2D's shared/benchmarks.h idea).
+// Worlds shared by the benchmarks, arena-bench and arena-net-bench (Box2D's shared/benchmarks.h idea).
 #include <cstdint>
 
 #include "arena/core/world_def.h"
