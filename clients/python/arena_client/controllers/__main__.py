@@ -8,16 +8,22 @@ The same flags, defaults and behaviour as the C++ ``arena-controller`` (clients/
 from __future__ import annotations
 
 import argparse
+import logging
 import signal
 import sys
 from typing import Dict, List, Optional
 
+from .. import __version__
 from ..client import Client, parse_address
 from ..crumb_channel import CrumbChannel, CrumbInbox
 from ..errors import ArenaError
 from .controller import Controller, ControllerParams, parse_kind
 
 _stop = False
+_log = logging.getLogger("arena-py-controller")
+# arena-controller's --log-level names (spdlog's) as logging levels
+LOG_LEVELS = {"trace": 5, "debug": logging.DEBUG, "info": logging.INFO, "warn": logging.WARNING,
+              "error": logging.ERROR, "critical": logging.CRITICAL, "off": logging.CRITICAL + 10}
 
 
 def _on_signal(signum, frame) -> None:
@@ -38,6 +44,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--count", type=int, default=1, help="how many free robots to drive when --robot is not given")
     ap.add_argument("--seed", type=int, default=1, help="seed of the controller's random choices")
     ap.add_argument("--name", default="", help="name shown in the server's metrics (default: the type)")
+    ap.add_argument("--version", action="version", version=f"arena-py-controller {__version__}",
+                    help="print the version and exit")
+    ap.add_argument("--log-level", default="info", choices=list(LOG_LEVELS),
+                    help="stderr log level: trace, debug, info, warn, error, critical, off")
     ap.add_argument("--report-every", type=int, default=10, help="ticks between statistics reports to the server")
 
     def opt(flag: str, default: float, text: str) -> None:
@@ -90,6 +100,8 @@ def params_from_args(args: argparse.Namespace) -> ControllerParams:
 def main(argv: Optional[List[str]] = None) -> int:
     """Runs the controller until the run ends; returns the process exit status."""
     args = build_parser().parse_args(argv)
+    logging.basicConfig(format="%(name)s: %(message)s", stream=sys.stderr)
+    _log.setLevel(LOG_LEVELS[args.log_level])
     signal.signal(signal.SIGTERM, _on_signal)
     signal.signal(signal.SIGINT, _on_signal)
     params = params_from_args(args)
@@ -122,10 +134,10 @@ def main(argv: Optional[List[str]] = None) -> int:
                 link.send_report(sensor.robot, values)
         link.bye()
         if link.end is None and link.closed:
-            print("arena-py-controller: the server closed the connection", file=sys.stderr)
+            _log.error("the server closed the connection")
             return 1
     except (ArenaError, OSError, ValueError) as e:
-        print(f"arena-py-controller: {e}", file=sys.stderr)
+        _log.error("%s", e)
         return 1
     return 0
 
