@@ -238,6 +238,21 @@ TEST(World, SameSeedAndDemandsGiveTheSameStateHash) {
 }
 
 
+// Why world.cpp redefines b2Timer's three functions (ELF interposition) rather than asking Box2D:
+// - Box2D 2.4.1 has no option for it: b2_timer.cpp reads gettimeofday whenever __linux__ or
+//   __APPLE__ is defined, and b2World::Step, b2Island::Solve and the TOI loop time every phase
+//   unconditionally (b2Profile is filled whether or not anyone calls GetProfile).
+// - A linker wrapper (-Wl,--wrap) cannot reach them: the calls are inside libbox2d.so, and --wrap
+//   rewrites only the references of the objects being linked. An LD_PRELOAD shim is the same
+//   interposition, done at run time.
+// - Box2D built from Debian's source package (apt-get source box2d, 2.4.1-3) as a static library
+//   with __linux__ undefined takes b2_timer.cpp's clock-less branch, and is as fast as the
+//   interposed shared library (bench/results/polyglot-box2d-clock.csv). It would need Box2D's
+//   sources in this tree (the build cannot download them), and it changes b2Timer's layout
+//   between Box2D and the headers Arena includes: another one-definition-rule break, in a
+//   vendored copy of the library to keep up to date. Interposition stays.
+// This test fails if the interposition stops working (a Box2D linked with -Bsymbolic, or one
+// that inlines its timer): then only the speed of a step would change.
 TEST(World, BoxProfileClockIsNotRead) {
   // world.cpp replaces Box2D's profiling timer, which Box2D's own step calls through its PLT:
   // a step that spends 5 ms in a contact callback must still report no time

@@ -377,7 +377,8 @@ uint64_t World::StateHash() const {
 // island): at 1,000 robots that was 12% of Box2D's step (bench/README.md), for figures Arena
 // never reads. Debian's libbox2d calls these through its PLT, so the executable's definitions
 // take their place (ELF symbol interposition, as for malloc); where they did not, only the speed
-// would differ. World.BoxProfileClockIsNotRead checks that they are in effect.
+// would differ. World.BoxProfileClockIsNotRead checks that they are in effect, and says why no
+// Box2D option, wrapper or rebuild does this instead.
 b2Timer::b2Timer() : m_start_sec(0), m_start_usec(0) {}
 void b2Timer::Reset() {}
 float b2Timer::GetMilliseconds() const { return 0.0f; }
