@@ -246,11 +246,12 @@ TEST(World, SameSeedAndDemandsGiveTheSameStateHash) {
 //   rewrites only the references of the objects being linked. An LD_PRELOAD shim is the same
 //   interposition, done at run time.
 // - Box2D built from Debian's source package (apt-get source box2d, 2.4.1-3) as a static library
-//   with __linux__ undefined takes b2_timer.cpp's clock-less branch, and is as fast as the
-//   interposed shared library (bench/results/polyglot-box2d-clock.csv). It would need Box2D's
-//   sources in this tree (the build cannot download them), and it changes b2Timer's layout
-//   between Box2D and the headers Arena includes: another one-definition-rule break, in a
-//   vendored copy of the library to keep up to date. Interposition stays.
+//   with __linux__ undefined takes b2_timer.cpp's clock-less branch: its physics time is within
+//   the noise of the interposed shared library's (median 1.14x over 6 rounds at 1,000 robots,
+//   against 3.0x for Box2D with its clock; bench/results/polyglot-box2d-clock.csv). It would
+//   need Box2D's sources in this tree (the build cannot download them), and it changes b2Timer's
+//   layout between Box2D and the headers Arena includes: another one-definition-rule break, in
+//   a vendored copy of the library to keep up to date. Interposition stays.
 // This test fails if the interposition stops working (a Box2D linked with -Bsymbolic, or one
 // that inlines its timer): then only the speed of a step would change.
 TEST(World, BoxProfileClockIsNotRead) {
