@@ -144,31 +144,31 @@ int main(int argc, char** argv) {
   bitmap.image = map_path;
   bitmap.resolution_m = resolution;
   bitmap.occupied_thresh = bitmap.free_thresh = 0.5;
-  arena::OccupancyGrid base;
+  // the cases: a world each, which the map may fail to give
   try {
-    base = arena::LoadBitmap(bitmap);
+    const arena::OccupancyGrid base = arena::LoadBitmap(bitmap);
+    for (const std::string& scenario : scenarios)
+      for (int n : robots) {
+        arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
+        def.physics.substeps = substeps;
+        def.robots.sensors.laser = scenario == "table1";
+        if (scenario == "physics")
+          def.robots.sensors = {.position = false,
+                                .compass = false,
+                                .odometry = false,
+                                .sonar = false,
+                                .laser = false,
+                                .regions = false,
+                                .landmarks = false};
+        benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)
+            ->UseRealTime()
+            ->MinTime(min_wall_s)
+            ->Unit(benchmark::kMillisecond);
+      }
   } catch (const arena::LoadError& e) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  for (const std::string& scenario : scenarios)
-    for (int n : robots) {
-      arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
-      def.physics.substeps = substeps;
-      def.robots.sensors.laser = scenario == "table1";
-      if (scenario == "physics")
-        def.robots.sensors = {.position = false,
-                              .compass = false,
-                              .odometry = false,
-                              .sonar = false,
-                              .laser = false,
-                              .regions = false,
-                              .landmarks = false};
-      benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)
-          ->UseRealTime()
-          ->MinTime(min_wall_s)
-          ->Unit(benchmark::kMillisecond);
-    }
   CsvRows rows;
   if (console)
     benchmark::RunSpecifiedBenchmarks();

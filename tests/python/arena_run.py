@@ -21,6 +21,9 @@ SERVER = BIN / "arena-server"
 CPP_CONTROLLER = BIN / "arena-controller"
 PYTHON = sys.executable
 EASY = ROOT / "maps" / "easy.yaml"
+# the Python controllers the tests start run this checkout's package, not an installed one
+os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "clients" / "python"), os.environ.get("PYTHONPATH"))
+                                           if p)
 _LISTENING = re.compile(r"arena-server listening tcp=([^ :]+):(\d+) udp=(\d+) run=(\S+)")
 
 
