@@ -4,7 +4,6 @@
 // start poses and noise hold unless --robots or --noise-variance override them. Exits
 // non-zero on failure, and never leaves a child process behind: every child runs in its own
 // process group, and a watchdog kills the groups when arena-trial dies, even by SIGKILL.
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <poll.h>
 #include <unistd.h>
@@ -18,6 +17,7 @@
 #include <optional>
 #include <regex>
 
+#include "arena/cli.h"
 #include "arena/core/world_def.h"
 #include "child_process.h"
 
@@ -86,7 +86,7 @@ double Sum(const json& robots, const char* key) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run one trial: arena-server plus one controller process per robot."};
-  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial";
+  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial", log_level = "info";
   std::optional<int> robots_option;
   std::optional<double> noise_option;
   uint64_t seed = 1;
@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
   app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
   app.add_flag("--video", video, "also record DIR/run.avi");
   app.add_flag("--quiet", quiet, "no progress output");
+  arena::cli::AddStandardOptions(app, "arena-trial", log_level);  // passed on to arena-server
   CLI11_PARSE(app, argc, argv);
 
   // the world file says how many robots, unless --robots overrides it
@@ -160,7 +161,7 @@ int main(int argc, char** argv) {
       "--deadline", std::to_string(deadline), "--speedup", std::to_string(speedup),
       "--metrics", (out / "server_metrics.json").string(), "--screenshot", (out / "final.png").string(),
       "--crumbs", (out / "crumbs.json").string(), "--progress-every", std::to_string(progress_every),
-      "--start-timeout", std::to_string(start_timeout)};
+      "--start-timeout", std::to_string(start_timeout), "--log-level", log_level};
   if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});

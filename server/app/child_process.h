@@ -62,7 +62,4 @@ class GroupGuard {
   pid_t pid_ = -1;
 };
 
-/// Splits a command line into words the way a simple shell would (quotes, backslashes).
-std::vector<std::string> SplitCommand(const std::string& command);
-
 }  // namespace arena::launch
