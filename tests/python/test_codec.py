@@ -235,6 +235,9 @@ def test_chunking_agrees_with_cpp(cpp_reference):
             assert [(d.part, d.parts, d.run, d.sender) for d in chunks] == \
                 [(i, len(chunks), run, sender) for i in range(len(chunks))]
         assert all(len(codec.encode_datagram(d).encode()) <= limit for d in py), f"trial {trial}"
+        # and both cut it at the same places (the Python controllers are twins of the C++ ones)
+        assert [len(codec.decode_datagram(line.encode()).crumbs) for line in cpp] == [len(d.crumbs) for d in py], \
+            f"trial {trial}"
 
 
 def test_datagram_limits():

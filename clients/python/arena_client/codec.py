@@ -6,6 +6,8 @@ with doubles in shortest round-trip form (the bytes may differ from the C++ enco
 """
 from __future__ import annotations
 
+import math
+
 from typing import Any, Iterable, List, Optional, Sequence, Union
 
 from . import _json as J
@@ -25,12 +27,58 @@ def encode(message: Union[ServerMessage, ClientMessage]) -> str:
 
 
 def encode_datagram(datagram: CrumbDatagram) -> str:
-    """Encodes a crumb datagram as compact JSON text without a terminator."""
-    return J.dumps(datagram.to_wire())
+    """Encodes a crumb datagram as compact JSON text without a terminator, crumb numbers as C++ writes them."""
+    wire = datagram.to_wire()
+    crumbs = wire.pop("crumbs")
+    head = J.dumps(wire)[:-1]
+    return head + ',"crumbs":[' + ",".join("[" + ",".join(_to_chars_text(v) for v in c) + "]" for c in crumbs) + "]}"
+
+
+# Chunk boundaries are the sender's choice (PROTOCOL.md section 9), but the Python controllers are twins of
+# the C++ ones (same seed, same datagrams and datagrams_sent), so crumb numbers are written as C++'s
+# std::to_chars writes them (json.dumps writes 5.0 where C++ writes 5, which moves the chunk boundaries).
+def _to_chars_text(value: float) -> str:
+    """Formats a double like C++ ``std::to_chars(double)``: the fewest characters that round-trip, in fixed or
+    scientific notation (at least two exponent digits), fixed on a tie, and among equally short forms the one
+    closest to the value (so integral values print exactly); ``-0`` as
+    ``"-0.0"`` and non-finite values as ``null`` (as the C++ writer does)."""
+    if value != value or value in (math.inf, -math.inf):
+        return "null"
+    if value == 0.0:
+        return "-0.0" if math.copysign(1.0, value) < 0 else "0"
+    text = repr(float(value))
+    sign = ""
+    if text[0] == "-":
+        sign, text = "-", text[1:]
+    mantissa, _, exp_text = text.partition("e")
+    exponent = int(exp_text) if exp_text else 0
+    whole, _, fraction = mantissa.partition(".")
+    if fraction == "0":
+        fraction = ""
+    digits = (whole + fraction).lstrip("0")
+    power = exponent - len(fraction)  # value = int(digits) * 10**power
+    stripped = digits.rstrip("0")
+    power += len(digits) - len(stripped)
+    digits = stripped
+    n = len(digits)
+    # scientific: d[.ddd]e+XX
+    sci_exp = power + n - 1
+    sci = digits[0] + ("." + digits[1:] if n > 1 else "") + "e" + ("-" if sci_exp < 0 else "+") + \
+        f"{abs(sci_exp):02d}"
+    # fixed
+    if power >= 0:
+        # an integral value: of the fixed forms that round-trip, to_chars picks the one closest to the value,
+        # which is its exact decimal expansion (e.g. 2**60 is 1152921504606846976, not ...847000)
+        fixed = str(int(abs(value)))
+    elif -power < n:
+        fixed = digits[: n + power] + "." + digits[n + power:]
+    else:
+        fixed = "0." + "0" * (-power - n) + digits
+    return sign + (fixed if len(fixed) <= len(sci) else sci)
 
 
 def _crumb_bytes(crumb: Crumb) -> int:
-    return len(J.dumps(list(crumb)))
+    return 2 + 3 + sum(len(_to_chars_text(v)) for v in crumb)  # [a,b,c,d]
 
 
 def chunk_crumbs(run: str, sender: int, first_seq: int, crumbs: Sequence[Crumb],
