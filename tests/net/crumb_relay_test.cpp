@@ -84,5 +84,33 @@ TEST(CrumbRelay, LiveCrumbsEvaporateAfterTheirLifetime) {
   EXPECT_TRUE(relay.LiveCrumbs(31.0, 20.0).empty());
 }
 
+TEST(CrumbRelay, DatagramsAreForgottenWithTheirCrumbs) {
+  CrumbRelay relay("r");
+  relay.Expire(10.0, 20.0);
+  relay.Announce(0, {Datagram("r", 0, 0, {{1, 1, 0, 0.0}})});   // old crumbs, arrived at 10 s
+  relay.Announce(0, {Datagram("r", 0, 1, {{1, 1, 0, 25.0}})});  // a crumb of 25 s
+  relay.Expire(29.0, 20.0);
+  EXPECT_EQ(relay.stored(), 2u) << "the first arrived 19 s ago";
+  relay.Expire(31.0, 20.0);
+  EXPECT_EQ(relay.stored(), 1u);
+  EXPECT_TRUE(relay.Fetch(std::vector<DatagramId>{{0, 0}}).items.empty());
+  EXPECT_EQ(relay.Fetch(std::vector<DatagramId>{{0, 1}}).items.size(), 1u);
+  relay.Expire(46.0, 20.0);
+  EXPECT_EQ(relay.stored(), 0u);
+  EXPECT_EQ(relay.stats().expired, 2u);
+}
+
+TEST(CrumbRelay, AtItsCapTheOldestDatagramMakesRoom) {
+  CrumbRelay relay("r", 3);
+  for (uint32_t seq = 0; seq < 5; ++seq) relay.Hear(protocol::EncodeDatagram(Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
+  EXPECT_EQ(relay.stored(), 3u);
+  EXPECT_EQ(relay.stats().evicted, 2u);
+  EXPECT_TRUE(relay.Fetch(std::vector<DatagramId>{{1, 1}}).items.empty());
+  EXPECT_EQ(relay.Fetch(std::vector<DatagramId>{{1, 2}, {1, 4}}).items.size(), 2u);
+  const auto live = relay.LiveCrumbs(1e9, 20.0);
+  ASSERT_EQ(live.size(), 3u);
+  EXPECT_EQ(live[0].position_m.x(), 2.0) << "drawn in arrival order";
+}
+
 }  // namespace
 }  // namespace arena::net

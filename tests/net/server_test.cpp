@@ -446,5 +446,25 @@ TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {
   EXPECT_TRUE(holder[0]->Next(2.0).is_null());
 }
 
+TEST_F(ServerTest, StoredDatagramsExpireWithTheirCrumbs) {
+  auto server = Start(1, {"--mode", "realtime", "--wait-for", "0", "--speedup", "4", "--time-limit", "3",
+                          "--crumb-lifetime", "1"});
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(server.udp());
+  inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+  for (uint32_t seq = 0; seq < 20; ++seq) {
+    const std::string d = protocol::EncodeDatagram({server.run(), 0, seq, 0, 1, {{1.0, 2.0, 0.0, 0.0}}});
+    ::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  ::close(fd);
+  ASSERT_EQ(server.Wait(10), 0);
+  const json c = Metrics()["crumb_channel"];
+  EXPECT_EQ(c["datagrams_heard"], 20);
+  EXPECT_EQ(c["datagrams_expired"], 20) << c.dump();
+  EXPECT_EQ(c["datagrams_stored"], 0);
+}
+
 }  // namespace
 }  // namespace arena::testing

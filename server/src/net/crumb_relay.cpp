@@ -6,7 +6,28 @@
 
 namespace arena::net {
 
-CrumbRelay::CrumbRelay(std::string run_id) : run_id_(std::move(run_id)) {}
+CrumbRelay::CrumbRelay(std::string run_id, size_t max_stored)
+    : run_id_(std::move(run_id)), max_stored_(std::max<size_t>(1, max_stored)) {}
+
+void CrumbRelay::Expire(double now_s, double lifetime_s) {
+  now_s_ = now_s;
+  // a datagram lives as long as its newest crumb, and at least lifetime_s after it arrived, so
+  // one announced this tick can still be fetched
+  const double oldest = now_s - lifetime_s;
+  while (!expiries_.empty() && expiries_.begin()->first < oldest) {
+    const auto id = expiries_.begin()->second;
+    Forget(id);
+    ++stats_.expired;
+  }
+}
+
+void CrumbRelay::Forget(const protocol::DatagramId& id) {
+  const auto it = store_.find(id);
+  arrivals_.erase(it->second.arrival);
+  expiries_.erase(it->second.expiry);
+  announced_.erase(id);
+  store_.erase(it);
+}
 
 void CrumbRelay::Hear(std::string_view payload) {
   auto decoded = protocol::DecodeDatagram(payload);
@@ -26,7 +47,7 @@ void CrumbRelay::Announce(int robot, std::vector<protocol::CrumbDatagram> copies
     const auto id = protocol::IdOf(datagram);
     const auto stored = store_.find(id);
     if (datagram.run != run_id_ || datagram.sender != robot || announced_.count(id) ||
-        (stored != store_.end() && !(stored->second == datagram))) {
+        (stored != store_.end() && !(stored->second.datagram == datagram))) {
       ++stats_.rejected_copies;
       continue;
     }
@@ -48,9 +69,9 @@ protocol::Datagrams CrumbRelay::Fetch(std::span<const protocol::DatagramId> ids)
   size_t bytes = 64;
   for (const auto& id : ids)
     if (auto it = store_.find(id); it != store_.end()) {
-      bytes += protocol::EncodeDatagram(it->second).size() + 1;
+      bytes += protocol::EncodeDatagram(it->second.datagram).size() + 1;
       if (bytes > protocol::kMaxLineBytes) break;
-      reply.items.push_back(it->second);
+      reply.items.push_back(it->second.datagram);
     }
   ++stats_.fetches;
   return reply;
@@ -59,18 +80,25 @@ protocol::Datagrams CrumbRelay::Fetch(std::span<const protocol::DatagramId> ids)
 void CrumbRelay::Store(protocol::CrumbDatagram datagram) {
   const auto id = protocol::IdOf(datagram);
   if (store_.count(id)) return;
+  if (store_.size() >= max_stored_) {
+    Forget(arrivals_.front());
+    ++stats_.evicted;
+  }
   stats_.crumbs += datagram.crumbs.size();
-  for (const auto& c : datagram.crumbs) drawn_.push_back({{Vec2(c.x_m, c.y_m), c.heading_rad}, c.time_s});
-  store_.emplace(id, std::move(datagram));
+  double newest_s = now_s_;
+  for (const auto& c : datagram.crumbs) newest_s = std::max(newest_s, c.time_s);
+  const auto arrival = arrivals_.insert(arrivals_.end(), id);
+  const auto expiry = expiries_.emplace(newest_s, id);
+  store_.emplace(id, Kept{std::move(datagram), arrival, expiry});
 }
 
 std::span<const CrumbMark> CrumbRelay::LiveCrumbs(double now_s, double lifetime_s) {
   // crumbs evaporate after their lifetime (paper, section 4)
   const double oldest = now_s - lifetime_s;
-  while (!drawn_.empty() && drawn_.front().time_s < oldest) drawn_.pop_front();
   live_marks_.clear();
-  for (const auto& d : drawn_)
-    if (d.time_s >= oldest) live_marks_.push_back(d.mark);
+  for (const auto& id : arrivals_)
+    for (const auto& c : store_.at(id).datagram.crumbs)
+      if (c.time_s >= oldest) live_marks_.push_back({Vec2(c.x_m, c.y_m), c.heading_rad});
   return live_marks_;
 }
 

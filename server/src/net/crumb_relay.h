@@ -3,7 +3,7 @@
 // the run kept once by id, the lockstep due sets announced with demands, fetch replies, and
 // the crumbs alive for the pictures.
 #include <cstdint>
-#include <deque>
+#include <list>
 #include <map>
 #include <set>
 #include <span>
@@ -25,11 +25,19 @@ struct CrumbStats {
   uint64_t foreign = 0;          ///< datagrams of another run
   uint64_t rejected_copies = 0;  ///< announced copies refused (wrong run or sender, announced twice, differs)
   uint64_t fetches = 0;          ///< fetch requests answered
+  uint64_t expired = 0;          ///< datagrams forgotten once their crumbs had evaporated
+  uint64_t evicted = 0;          ///< datagrams forgotten, oldest first, to stay under the cap
 };
+
+/// Datagrams a run holds at once by default; beyond it the oldest is forgotten.
+inline constexpr size_t kMaxStoredDatagrams = 16384;
 
 class CrumbRelay {
  public:
-  explicit CrumbRelay(std::string run_id);
+  explicit CrumbRelay(std::string run_id, size_t max_stored = kMaxStoredDatagrams);
+
+  /// Forgets the datagrams whose crumbs, and arrival, are more than lifetime_s older than now_s.
+  void Expire(double now_s, double lifetime_s);
 
   /// Takes one UDP payload: stored if it is a well-formed datagram of this run, else counted.
   void Hear(std::string_view payload);
@@ -55,16 +63,21 @@ class CrumbRelay {
 
  private:
   void Store(protocol::CrumbDatagram datagram);
+  void Forget(const protocol::DatagramId& id);
 
-  struct Drawn {
-    CrumbMark mark;
-    double time_s;
+  struct Kept {
+    protocol::CrumbDatagram datagram;
+    std::list<protocol::DatagramId>::iterator arrival;
+    std::multimap<double, protocol::DatagramId>::iterator expiry;
   };
   std::string run_id_;
-  std::map<protocol::DatagramId, protocol::CrumbDatagram> store_;
+  size_t max_stored_;
+  double now_s_ = 0.0;
+  std::map<protocol::DatagramId, Kept> store_;
+  std::list<protocol::DatagramId> arrivals_;  // oldest first: the order crumbs are drawn and evicted in
+  std::multimap<double, protocol::DatagramId> expiries_;  // newest of (crumb times, arrival) -> id
   std::set<protocol::DatagramId> announced_;
   std::vector<protocol::DatagramId> due_now_, due_next_;
-  std::deque<Drawn> drawn_;
   std::vector<CrumbMark> live_marks_;
   CrumbStats stats_;
 };

@@ -77,7 +77,9 @@ json MetricsJson(const RunSummary& run) {
               {"malformed_dropped", c.malformed},
               {"foreign_run_dropped", c.foreign},
               {"rejected_copies", c.rejected_copies},
-              {"fetches", c.fetches}}},
+              {"fetches", c.fetches},
+              {"datagrams_expired", c.expired},
+              {"datagrams_evicted", c.evicted}}},
             {"per_robot", robots}};
   m["time_to_first_goal_s"] = task.first_goal_s ? json(*task.first_goal_s) : json(nullptr);
   m["first_goal_robot"] = task.first_goal_robot ? json(*task.first_goal_robot) : json(nullptr);

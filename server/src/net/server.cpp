@@ -50,7 +50,7 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
       clock(io),
       barrier(io),
       registry(world.robot_count(), opt.max_connections),
-      relay(opt.run_id) {
+      relay(opt.run_id, opt.max_stored_datagrams) {
   // TCP on the given host (loopback by default)
   const tcp::endpoint endpoint(asio::ip::make_address(opt.host), opt.port);
   acceptor.open(endpoint.protocol());
@@ -129,6 +129,8 @@ void Server::Impl::Advance() {
 void Server::Impl::StepAndPublish() {
   const auto work_start = Clock::now();
   world.Step();
+  // a datagram announced this tick stays fetchable for a while even with a very short crumb lifetime
+  relay.Expire(world.time_s(), std::max(opt.crumb_lifetime_s, 10 * world.def().physics.tick_s));
   if (hooks.on_tick) hooks.on_tick(world, LiveCrumbs());
   // end conditions
   const auto& task = world.task();

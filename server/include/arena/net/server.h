@@ -30,7 +30,8 @@ struct ServerOptions {
   double start_timeout_s = 60.0;     ///< start anyway after this long waiting for joins
   int max_connections = 64;           ///< at the cap, the oldest connection unjoined for 1 s makes room
   int max_unjoined_per_address = 16;  ///< unjoined connections per peer address before the oldest makes room
-  double crumb_lifetime_s = 20.0;    ///< how long received crumbs are drawn (paper, section 4)
+  double crumb_lifetime_s = 20.0;    ///< how long received crumbs are drawn and their datagrams kept (paper, section 4)
+  size_t max_stored_datagrams = 16384;  ///< crumb datagrams held at once; beyond it the oldest is forgotten
   std::string metrics_path;          ///< JSON metrics, written at the end whatever the reason
   std::string crumbs_path;           ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
   double progress_every_s = 0.0;     ///< print "progress t=... deliveries=..." on stdout this often (simulated s)
