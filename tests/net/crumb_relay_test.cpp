@@ -102,7 +102,8 @@ TEST(CrumbRelay, DatagramsAreForgottenWithTheirCrumbs) {
 
 TEST(CrumbRelay, AtItsCapTheOldestDatagramMakesRoom) {
   CrumbRelay relay("r", 3);
-  for (uint32_t seq = 0; seq < 5; ++seq) relay.Hear(protocol::EncodeDatagram(Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
+  for (uint32_t seq = 0; seq < 5; ++seq)
+    relay.Hear(protocol::EncodeDatagram(Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
   EXPECT_EQ(relay.stored(), 3u);
   EXPECT_EQ(relay.stats().evicted, 2u);
   EXPECT_TRUE(relay.Fetch(std::vector<DatagramId>{{1, 1}}).items.empty());

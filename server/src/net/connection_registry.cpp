@@ -27,8 +27,7 @@ bool ConnectionRegistry::Add(std::shared_ptr<Session> session, int max_unjoined_
       return !entry.second->joined() && entry.second->address() == address;
     });
   };
-  if (unjoined_from(session->address()) >= max_unjoined_per_address)
-    EvictOldestUnjoined(&session->address(), before);
+  if (unjoined_from(session->address()) >= max_unjoined_per_address) EvictOldestUnjoined(&session->address(), before);
   if (int(sessions_.size()) >= max_connections_) EvictOldestUnjoined(nullptr, before);
   if (int(sessions_.size()) >= max_connections_) {
     ++refused_;

@@ -43,7 +43,8 @@ class ConnectionRegistry {
   /// Keeps session open, first closing the oldest connection that has not joined after min_wait
   /// when session's address already holds max_unjoined_per_address such, or when max_connections
   /// are open; false (counted as refused) when it is still full.
-  bool Add(std::shared_ptr<Session> session, int max_unjoined_per_address, std::chrono::steady_clock::duration min_wait);
+  bool Add(std::shared_ptr<Session> session, int max_unjoined_per_address,
+           std::chrono::steady_clock::duration min_wait);
 
   /// Forgets a closed session, keeping its counters for the metrics.
   void Remove(int id);

@@ -74,7 +74,7 @@ class CrumbRelay {
   size_t max_stored_;
   double now_s_ = 0.0;
   std::map<protocol::DatagramId, Kept> store_;
-  std::list<protocol::DatagramId> arrivals_;  // oldest first: the order crumbs are drawn and evicted in
+  std::list<protocol::DatagramId> arrivals_;              // oldest first: the order crumbs are drawn and evicted in
   std::multimap<double, protocol::DatagramId> expiries_;  // newest of (crumb times, arrival) -> id
   std::set<protocol::DatagramId> announced_;
   std::vector<protocol::DatagramId> due_now_, due_next_;

@@ -1,7 +1,6 @@
 #include "metrics_writer.h"
 
 #include <spdlog/spdlog.h>
-
 #include <unistd.h>
 
 #include <algorithm>

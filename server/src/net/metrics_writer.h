@@ -40,7 +40,8 @@ nlohmann::json Percentiles(std::vector<double> samples);
 /// The metrics document of a run.
 nlohmann::json MetricsJson(const RunSummary& run);
 
-/// Writes json to a temporary file beside path and renames it over path (indent -1: one line); false, and logged naming what, on failure.
+/// Writes json to a temporary file beside path and renames it over path (indent -1: one line); false, and logged naming
+/// what, on failure.
 bool WriteJsonFile(const std::string& path, const nlohmann::json& json, int indent, const std::string& what);
 
 /// The crumbs as [[x_m, y_m, heading_rad], ...].

@@ -59,7 +59,7 @@ struct Server::Impl : SessionHost {
 
   static constexpr size_t kMaxFreeListed = 1000;
   static constexpr std::chrono::milliseconds kAcceptBackoff{100};  // wait when out of descriptors
-  static constexpr std::chrono::seconds kEvictableAfter{1};  // an unjoined connection this old may make room
+  static constexpr std::chrono::seconds kEvictableAfter{1};        // an unjoined connection this old may make room
   bool out_of_descriptors = false;
   boost::asio::io_context io;
   World world;
