@@ -236,6 +236,32 @@ TEST_F(ServerTest, LockstepBrokenControllersStopAndTheRunGoesOn) {
   EXPECT_EQ(m["per_robot"][2]["broken_tick"], 10);
 }
 
+TEST_F(ServerTest, LockstepByeIsToldApartFromAVanishedController) {
+  auto server = Start(2, {"--time-limit", "3", "--deadline", "0.5"});
+  std::thread leaving([&] {
+    client::Client c({"127.0.0.1", server.port(), "leaving", {0}, 1});
+    while (auto s = c.NextSensor(5.0)) {
+      if (s->tick == 15) return c.Bye();
+      c.SendDemand(0, s->tick, 0.5, 0.0);
+    }
+  });
+  std::thread vanishing([&] {
+    client::Client c({"127.0.0.1", server.port(), "vanishing", {1}, 1});
+    while (auto s = c.NextSensor(5.0)) {
+      if (s->tick == 20) return;  // the destructor closes the socket without a bye
+      c.SendDemand(1, s->tick, 0.5, 0.0);
+    }
+  });
+  leaving.join();
+  vanishing.join();
+  ASSERT_EQ(server.Wait(10), 0);
+  const json m = Metrics();
+  EXPECT_EQ(m["per_robot"][0]["broken_reason"], "bye");
+  EXPECT_EQ(m["per_robot"][0]["broken_tick"], 15);
+  EXPECT_EQ(m["per_robot"][1]["broken_reason"], "disconnect");
+  EXPECT_EQ(m["per_robot"][1]["broken_tick"], 20);
+}
+
 TEST_F(ServerTest, AClientThatStopsReadingLosesOnlyItsOwnStaleMessages) {
   // 8 laser-carrying robots on a connection that never reads, 1 on one that does, at 10x
   auto server = Start(9, {"--mode", "realtime", "--speedup", "10", "--time-limit", "60"},

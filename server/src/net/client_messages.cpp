@@ -87,13 +87,13 @@ void Server::Impl::Handle(Session& s, protocol::Report& r) {
                 false, r.robot);
 }
 
-void Server::Impl::Handle(Session& s, protocol::Bye&) { s.CloseAfterWrite(); }
+void Server::Impl::Handle(Session& s, protocol::Bye&) { s.SayBye(); }
 
 void Server::Impl::OnClosed(Session& s) {
   for (int robot : registry.Release(s.id(), s.robots())) {
     if (ended) continue;
     if (opt.mode == Mode::kLockstep && started) {
-      Break(robot, "disconnect");
+      Break(robot, s.said_bye() ? "bye" : "disconnect");
     } else {
       world.SetDemand(robot, 0.0, 0.0);  // realtime: the robot waits for a new owner
       spdlog::info("robot {} free again: its controller disconnected", robot);

@@ -22,7 +22,7 @@ struct RobotRecord {
   std::string controller;  ///< name given in join
   bool claimed = false;    ///< claimed at least once
   std::optional<int64_t> broken_tick;
-  std::string broken_reason;  ///< "deadline" or "disconnect"
+  std::string broken_reason;  ///< "deadline", "bye" or "disconnect"
   int disconnects = 0;
   std::map<std::string, double> report;
   uint64_t report_names_dropped = 0;  ///< new names refused because of the caps below

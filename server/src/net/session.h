@@ -68,6 +68,13 @@ class Session : public std::enable_shared_from_this<Session> {
 
   int id() const { return id_; }
   bool joined() const { return joined_; }
+  /// Whether the peer said `bye` before its connection closed.
+  bool said_bye() const { return said_bye_; }
+  /// Records the peer's `bye`; the session closes once its queued lines are written.
+  void SayBye() {
+    said_bye_ = true;
+    CloseAfterWrite();
+  }
   bool closed() const { return closed_; }
   const std::string& name() const { return name_; }
   const std::vector<int>& robots() const { return robots_; }
@@ -105,6 +112,7 @@ class Session : public std::enable_shared_from_this<Session> {
   bool close_after_write_ = false;
   bool closed_ = false;
   bool joined_ = false;
+  bool said_bye_ = false;
   std::string name_;
   std::vector<int> robots_;
   std::string peer_;
