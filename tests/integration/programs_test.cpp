@@ -67,8 +67,16 @@ TEST_F(ProgramsTest, AControllerWithNoServerExitsWithOne) {
   EXPECT_EQ(Run("arena-controller", {"--server", "127.0.0.1:1"}).status, 1);
 }
 
+TEST_F(ProgramsTest, ATrialWithABadWorldFileExitsWithTwo) {
+  EXPECT_EQ(Run("arena-trial", {"--world", BadWorld(), "--quiet", "--out", (dir_.path() / "t").string()}).status, 2);
+}
+
 TEST_F(ProgramsTest, ATrialWhoseServerCannotStartExitsWithOne) {
-  EXPECT_EQ(Run("arena-trial", {"--world", BadWorld(), "--quiet", "--out", (dir_.path() / "t").string()}).status, 1);
+  // the world file loads, but 5,000 robots do not fit in its start zone: the server refuses to start
+  const std::string world = std::string(ARENA_SOURCE_DIR) + "/maps/easy.yaml";
+  EXPECT_EQ(Run("arena-trial", {"--world", world, "--robots", "5000", "--quiet", "--out", (dir_.path() / "t").string()})
+                .status,
+            1);
 }
 
 }  // namespace
