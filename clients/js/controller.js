@@ -10,8 +10,11 @@
 
 const net = require('net');
 
+// copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
 const PROTOCOL = '1.0';
 const MAX_LINE_BYTES = 65536; // section 12: a line is at most 65536 bytes, terminator excluded
+const SONAR_BEAMS = 7;
+const SONAR_MAX_RANGE_M = 5.0;
 
 function parseArgs(argv) {
   const args = { server: null, name: 'js-wander', speed: 1.0, count: 1 };
@@ -45,7 +48,8 @@ function parseArgs(argv) {
 
 // the wander policy: sonar_m has 7 ranges at -90, -30, -15, 0, 15, 30, 90 degrees (index 0 is the right side)
 function wander(sensor, cruise) {
-  const sonar = Array.isArray(sensor.sonar_m) && sensor.sonar_m.length === 7 ? sensor.sonar_m : [5, 5, 5, 5, 5, 5, 5];
+  const sonar = Array.isArray(sensor.sonar_m) && sensor.sonar_m.length === SONAR_BEAMS
+    ? sensor.sonar_m : new Array(SONAR_BEAMS).fill(SONAR_MAX_RANGE_M);
   const right = Math.min(sonar[0], sonar[1], sonar[2]);
   const left = Math.min(sonar[4], sonar[5], sonar[6]);
   const front = Math.min(sonar[1], sonar[2], sonar[3], sonar[4], sonar[5]);
@@ -169,4 +173,5 @@ function main() {
   process.on('SIGINT', stop);
 }
 
-main();
+module.exports = { PROTOCOL, MAX_LINE_BYTES, SONAR_BEAMS, SONAR_MAX_RANGE_M };
+if (require.main === module) main();

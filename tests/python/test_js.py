@@ -2,6 +2,7 @@
 answers every lockstep tick (nobody is broken) and exits 0 on end."""
 from __future__ import annotations
 
+import json
 import subprocess
 
 import arena_run as R
@@ -41,3 +42,15 @@ def test_js_controller_gives_up_on_a_refused_join(server_bin, node_bin):
         first.wait(10)
     finally:
         server.stop()
+
+
+def test_js_constants_equal_constants_json(node_bin):
+    from test_constants import shared_constants
+    script = R.ROOT / "clients" / "js" / "controller.js"
+    out = subprocess.run([node_bin, "-e", f"process.stdout.write(JSON.stringify(require({str(script)!r})))"],
+                         capture_output=True, text=True, timeout=20, check=True).stdout
+    js = json.loads(out)
+    js["VERSION"] = js.pop("PROTOCOL")
+    shared = shared_constants()
+    assert set(js) <= set(shared), f"controller.js constants not in constants.json: {set(js) - set(shared)}"
+    assert js == {name: shared[name] for name in js}

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "arena/core/rng.h"
+#include "arena/protocol/constants.h"
 
 namespace arena::controllers {
 
@@ -23,7 +24,7 @@ struct Percept {
   double time_s = 0.0;
   double heading_rad = 0.0;                 ///< compass
   double speed_mps = 0.0;                   ///< measured forward speed
-  std::array<double, 7> sonar_m{};          ///< -90, -30, -15, 0, 15, 30, 90 deg
+  std::array<double, protocol::kSonarBeams> sonar_m{};  ///< at protocol::kSonarAnglesDeg
 };
 
 struct MotionParams {

@@ -28,7 +28,7 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
   percept.heading_rad = s.heading_rad.value_or(0.0);
   percept.speed_mps = s.speed_mps.value_or(0.0);
   if (s.sonar_m) percept.sonar_m = *s.sonar_m;
-  else percept.sonar_m.fill(5.0);
+  else percept.sonar_m.fill(protocol::kSonarMaxRange_m);
   ++stats_.ticks;
 
   if (kind_ == Kind::kAnt) {

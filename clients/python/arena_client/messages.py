@@ -11,6 +11,7 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple, Union
 
 from .errors import ErrorCode
 
+# the shared constants below are copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
 VERSION = "1.0"
 """The protocol version this package speaks, as sent in ``join``."""
 VERSION_MAJOR = 1
@@ -25,11 +26,17 @@ SONAR_BEAMS = 7
 SONAR_ANGLES_DEG = (-90.0, -30.0, -15.0, 0.0, 15.0, 30.0, 90.0)
 """Sonar beam directions relative to the heading, degrees, left positive (index 0 is the right-hand beam)."""
 LASER_BEAMS = 361
-"""Laser beams per scan: beam i points at -90 + 0.5 i degrees."""
+"""Laser beams per scan: beam i points at LASER_FIRST_DEG + i LASER_STEP_DEG degrees."""
+LASER_FIRST_DEG = -90.0
+LASER_STEP_DEG = 0.5
 REGION_COUNT = 8
 SONAR_MIN_RANGE_M = 0.5
 SONAR_MAX_RANGE_M = 5.0
 LASER_MAX_RANGE_M = 8.0
+TICK_S = 0.1
+"""Default simulated time per tick, seconds."""
+SLOW_SENSOR_PERIOD_TICKS = 2
+"""The laser and the region detectors read every this many ticks."""
 MODES = ("lockstep", "realtime")
 
 DatagramId = Tuple[int, int]

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import List, Optional
 
+from ..messages import SONAR_BEAMS
 from ..rng import Rng
 
 RANDOM_WALK_STREAM = 0x52574B
@@ -37,7 +38,7 @@ class Percept:
     time_s: float = 0.0
     heading_rad: float = 0.0  # compass
     speed_mps: float = 0.0  # measured forward speed
-    sonar_m: List[float] = field(default_factory=lambda: [0.0] * 7)  # -90, -30, -15, 0, 15, 30, 90 deg
+    sonar_m: List[float] = field(default_factory=lambda: [0.0] * SONAR_BEAMS)  # -90, -30, -15, 0, 15, 30, 90 deg
 
 
 @dataclass

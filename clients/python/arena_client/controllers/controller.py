@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence
 
-from ..messages import Crumb, CrumbDatagram, Sensor
+from ..messages import SONAR_BEAMS, SONAR_MAX_RANGE_M, Crumb, CrumbDatagram, Sensor
 from .behaviours import (Command, FollowHeading, Frustration, FrustrationParams, MotionParams, Percept, RandomWalk,
                          SteerToAvoid, wrap)
 from .crumbs import GlobalCrumbs
@@ -105,7 +105,7 @@ class Controller:
         out = Output(Command())
         heading = s.heading_rad if s.heading_rad is not None else 0.0
         speed = s.speed_mps if s.speed_mps is not None else 0.0
-        sonar = list(s.sonar_m) if s.sonar_m is not None else [5.0] * 7
+        sonar = list(s.sonar_m) if s.sonar_m is not None else [SONAR_MAX_RANGE_M] * SONAR_BEAMS
         percept = Percept(time_s=s.time_s, heading_rad=heading, speed_mps=speed, sonar_m=sonar)
         self.stats.ticks += 1
         kind = self.kind

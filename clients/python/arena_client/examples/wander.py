@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from arena_client import Client, ClientError
+from arena_client.messages import SONAR_BEAMS, SONAR_MAX_RANGE_M
 
 
 def main() -> int:
@@ -21,7 +22,7 @@ def main() -> int:
                     if link.end is not None:
                         break
                     continue  # a timeout: the run has not started yet
-                sonar = s.sonar_m or [5.0] * 7
+                sonar = s.sonar_m or [SONAR_MAX_RANGE_M] * SONAR_BEAMS
                 right, left = min(sonar[0:3]), min(sonar[4:7])  # index 0 is the right-hand beam
                 if sonar[3] < 1.0 or min(sonar[1:6]) < 0.7:  # blocked: turn in place toward the open side
                     speed, turn = 0.0, (1.5 if left >= right else -1.5)

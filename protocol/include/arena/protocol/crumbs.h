@@ -8,15 +8,10 @@
 #include <string_view>
 #include <vector>
 
+#include "arena/protocol/constants.h"
 #include "arena/protocol/error.h"
 
 namespace arena::protocol {
-
-/// Largest crumb datagram, in bytes of JSON text (no terminator), that senders produce and receivers accept.
-inline constexpr std::size_t kMaxDatagramBytes = 1400;
-
-/// Version of the datagram format, sent as "v".
-inline constexpr int kDatagramVersion = 1;
 
 /// One landmark in localization space (paper, section 4): a pose estimate and when it was recorded.
 struct Crumb {

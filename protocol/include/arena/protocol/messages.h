@@ -14,43 +14,11 @@
 #include <variant>
 #include <vector>
 
+#include "arena/protocol/constants.h"
 #include "arena/protocol/crumbs.h"
 #include "arena/protocol/error.h"
 
 namespace arena::protocol {
-
-/// Protocol MAJOR version: a peer with a different MAJOR is refused with version_mismatch.
-inline constexpr int kVersionMajor = 1;
-
-/// Protocol MINOR version: a peer with a different MINOR is accepted.
-inline constexpr int kVersionMinor = 0;
-
-/// The version as sent in hello and join.
-inline constexpr std::string_view kVersion = "1.0";
-
-/// Longest line, in bytes, excluding the terminating "\n" (or "\r\n").
-inline constexpr std::size_t kMaxLineBytes = 65536;
-
-/// Sonar beams per robot, at kSonarAnglesDeg.
-inline constexpr std::size_t kSonarBeams = 7;
-
-/// Sonar beam directions relative to the heading, degrees, left positive (paper, Table 1).
-inline constexpr std::array<double, kSonarBeams> kSonarAnglesDeg = {-90, -30, -15, 0, 15, 30, 90};
-
-/// Laser beams per scan: beam i points at -90 + 0.5 i degrees, from the right (-90) to the left (+90).
-inline constexpr std::size_t kLaserBeams = 361;
-
-/// Region detectors per robot; unused detectors read false.
-inline constexpr std::size_t kRegionCount = 8;
-
-/// Closest sonar reading, metres: anything nearer reads this.
-inline constexpr double kSonarMinRange_m = 0.5;
-
-/// Farthest sonar reading, metres: nothing within this range reads this.
-inline constexpr double kSonarMaxRange_m = 5.0;
-
-/// Farthest laser reading, metres: nothing within this range reads this.
-inline constexpr double kLaserMaxRange_m = 8.0;
 
 /// A MAJOR.MINOR protocol version.
 struct Version {
@@ -87,7 +55,7 @@ struct Hello {
   std::string server;                            ///< e.g. "arena-server 0.1.0"
   std::vector<std::string> capabilities;         ///< e.g. "lockstep", "crumbs", "laser"
   Mode mode = Mode::kLockstep;
-  double tick_s = 0.1;          ///< simulated time per tick, seconds
+  double tick_s = kTick_s;      ///< simulated time per tick, seconds
   int robots = 0;               ///< robots in the world, free or not
   std::vector<int> free_robots; ///< ids nobody drives yet, ascending
   int crumb_port = 0;           ///< UDP port of the crumb channel, 0..65535

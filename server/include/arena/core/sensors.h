@@ -2,24 +2,23 @@
 // What a robot senses each tick: the paper's Table 1, plus the landmark sensor of section 5.1.
 #include <array>
 #include <cstdint>
-#include <numbers>
 #include <vector>
 
 #include "arena/core/geometry.h"
+#include "arena/protocol/constants.h"
 
 namespace arena {
 
-inline constexpr int kSonarBeams = 7;
+// the sensors' geometry and rates come from protocol/constants.json, as signed counts for the core's loops
+inline constexpr int kSonarBeams = int(protocol::kSonarBeams);
 /// Sonar beam angles relative to the heading, rad (Table 1: -90, -30, -15, 0, 15, 30, 90 deg).
-inline constexpr std::array<double, kSonarBeams> kSonarAngles = {
-    -std::numbers::pi / 2, -std::numbers::pi / 6, -std::numbers::pi / 12, 0.0,
-    std::numbers::pi / 12, std::numbers::pi / 6,  std::numbers::pi / 2};
-inline constexpr double kSonarMin_m = 0.5;
-inline constexpr double kSonarMax_m = 5.0;
-inline constexpr int kLaserBeams = 361;  ///< -90 to +90 deg in 0.5 deg steps
-inline constexpr double kLaserMax_m = 8.0;
-inline constexpr int kSlowSensorPeriod = 2;  ///< laser and regions every other tick: 5 Hz
-inline constexpr int kRegionCount = 8;
+inline constexpr std::array<double, kSonarBeams> kSonarAngles = protocol::kSonarAngles_rad;
+inline constexpr double kSonarMin_m = protocol::kSonarMinRange_m;
+inline constexpr double kSonarMax_m = protocol::kSonarMaxRange_m;
+inline constexpr int kLaserBeams = int(protocol::kLaserBeams);  ///< -90 to +90 deg in 0.5 deg steps
+inline constexpr double kLaserMax_m = protocol::kLaserMaxRange_m;
+inline constexpr int kSlowSensorPeriod = protocol::kSlowSensorPeriod;  ///< laser and regions: 5 Hz
+inline constexpr int kRegionCount = int(protocol::kRegionCount);
 
 /// The latest readings of one robot. Fields of sensors the robot does not carry are left
 /// at their defaults; `laser_fresh` and `regions_fresh` say which 5 Hz readings are new.
