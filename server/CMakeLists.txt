@@ -10,11 +10,19 @@ add_library(arena_core
   src/core/world_file.cpp
   src/core/ranger.cpp
   src/core/world.cpp
+  src/core/sensors/registry.cpp
+  src/core/sensors/position.cpp
+  src/core/sensors/compass.cpp
+  src/core/sensors/odometry.cpp
+  src/core/sensors/sonar.cpp
+  src/core/sensors/laser.cpp
+  src/core/sensors/regions.cpp
+  src/core/sensors/landmarks.cpp
   src/core/draw.cpp
   src/core/scenes.cpp)
 add_library(arena::core ALIAS arena_core)
 target_include_directories(arena_core PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(arena_core PUBLIC Eigen3::Eigen PRIVATE box2d::box2d yaml-cpp ${STB_LIBRARY})
+target_link_libraries(arena_core PUBLIC Eigen3::Eigen arena::protocol PRIVATE box2d::box2d yaml-cpp ${STB_LIBRARY})
 
 # arena::render: pictures and videos of a world, the only OpenCV user
 if(ARENA_WITH_RENDER)

@@ -151,15 +151,8 @@ int main(int argc, char** argv) {
       for (int n : robots) {
         arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
         def.physics.substeps = substeps;
-        def.robots.sensors.laser = scenario == "table1";
-        if (scenario == "physics")
-          def.robots.sensors = {.position = false,
-                                .compass = false,
-                                .odometry = false,
-                                .sonar = false,
-                                .laser = false,
-                                .regions = false,
-                                .landmarks = false};
+        def.robots.sensors.Set(arena::SensorId::kLaser, scenario == "table1");
+        if (scenario == "physics") def.robots.sensors = arena::SensorSet();
         benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)
             ->UseRealTime()
             ->MinTime(min_wall_s)

@@ -4,3 +4,4 @@ arena_test(ranger_test SOURCES ranger_test.cpp LIBS arena::core box2d::box2d LAB
 arena_test(world_test SOURCES world_test.cpp LIBS arena::core box2d::box2d LABELS core)
 arena_test(rng_test SOURCES rng_test.cpp LIBS arena::core LABELS core)
 arena_test(draw_test SOURCES draw_test.cpp LIBS arena::core LABELS core)
+arena_test(sensor_unit_test SOURCES sensor_unit_test.cpp LIBS arena::core LABELS core)

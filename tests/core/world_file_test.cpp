@@ -43,8 +43,8 @@ TEST(WorldFile, ParsesEveryKey) {
   EXPECT_DOUBLE_EQ(def.robots.footprint_m, 0.5);
   EXPECT_DOUBLE_EQ(def.robots.max_speed_mps, 2.0);
   EXPECT_DOUBLE_EQ(def.robots.max_turn_rate_radps, RobotsDef{}.max_turn_rate_radps);
-  EXPECT_TRUE(def.robots.sensors.laser);
-  EXPECT_FALSE(def.robots.sensors.compass);
+  EXPECT_TRUE(def.robots.sensors.Has(SensorId::kLaser));
+  EXPECT_FALSE(def.robots.sensors.Has(SensorId::kCompass));
   EXPECT_DOUBLE_EQ(def.noise.position_variance_m2, 4.0);
   EXPECT_DOUBLE_EQ(def.noise.drift_m_per_sqrt_m, 0.05);
   EXPECT_EQ(def.physics.substeps, 5);
@@ -55,8 +55,8 @@ TEST(WorldFile, DefaultsWhenKeysAreAbsent) {
   const WorldDef def = ParseWorld("map: {ascii: \"....\\n....\\n\", resolution_m: 2}\nrobots: {count: 0}\n", ".");
   EXPECT_DOUBLE_EQ(def.robots.footprint_m, 0.6);
   EXPECT_EQ(def.physics.substeps, PhysicsDef{}.substeps);
-  EXPECT_TRUE(def.robots.sensors.sonar);
-  EXPECT_FALSE(def.robots.sensors.laser);
+  EXPECT_TRUE(def.robots.sensors.Has(SensorId::kSonar));
+  EXPECT_FALSE(def.robots.sensors.Has(SensorId::kLaser));
 }
 
 // the problem text of the error, which must name the world file (or the map file it names)

@@ -198,7 +198,7 @@ TEST(World, OdometricDriftGrowsWithDistance) {
   // many robots drive the same distance: the drift's variance is drift^2 * distance per axis
   WorldDef def = Room("count: 12");
   def.noise.drift_m_per_sqrt_m = 0.1;
-  def.robots.sensors.sonar = false;
+  def.robots.sensors.Set(SensorId::kSonar, false);
   double sum2 = 0;
   int samples = 0;
   for (uint64_t seed = 1; seed <= 30; ++seed) {

@@ -27,7 +27,7 @@ void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options) {
   for (int i = 0; i < world.robot_count(); ++i) {
     const RobotState& r = world.robot(i);
     const Vec2 fwd = Heading(r.angle_rad), left = Heading(r.angle_rad + M_PI / 2);
-    if (options.sonar && def.robots.sensors.sonar)
+    if (options.sonar && def.robots.sensors.Has(SensorId::kSonar))
       for (int b = 0; b < kSonarBeams; ++b)
         canvas.Line(r.position_m, r.position_m + r.reading.sonar_m[b] * Heading(r.angle_rad + kSonarAngles[b]),
                     {40, 90, 160}, 1.0);

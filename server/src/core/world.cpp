@@ -10,6 +10,7 @@
 
 #include "arena/core/error.h"
 #include "arena/core/ranger.h"
+#include "arena/core/sensor_unit.h"
 
 namespace arena {
 
@@ -68,6 +69,8 @@ World::World(WorldDef def, uint64_t seed) : def_(std::move(def)) {
   goal_ = def_.ZoneIndex(def_.goal_zone);
   ranger_ = std::make_unique<Ranger>(def_.grid, 0.5 * def_.robots.footprint_m);
   robots_.resize(def_.robots.count);
+  for (const SensorUnit* unit : SensorUnits())
+    if (def_.robots.sensors.Has(unit->id)) carried_.push_back(unit);
   // stream 0 places the robots; stream i + 1 is robot i's noise
   Rng placement(seed, 0);
   for (int i = 0; i < def_.robots.count; ++i) noise_rng_.emplace_back(seed, uint64_t(i) + 1);
@@ -237,8 +240,8 @@ void World::Step() {
     const Vec2 mean = was + now;
     const double mean_norm = mean.norm();
     const Vec2 along = mean_norm > 1e-9 ? Vec2(mean / mean_norm) : Heading(r.angle_rad + 0.5 * turned);
-    r.reading.speed_mps = moved.dot(along) / p.tick_s;
-    r.reading.turn_rate_radps = turned / p.tick_s;
+    r.encoder_speed_mps = moved.dot(along) / p.tick_s;
+    r.encoder_turn_radps = turned / p.tick_s;
     r.odometer_m += moved.norm();
     r.position_m = pos;
     r.angle_rad = WrapAngle(angle);
@@ -257,18 +260,21 @@ void World::Step() {
 }
 
 void World::UpdateSensors() {
-  const SensorSet& carry = def_.robots.sensors;
-  const bool slow_due = SlowSensorsDue();
-  const bool ranging = carry.sonar || (carry.laser && slow_due);
+  // the carried units due at this tick; a unit with a fresh flag clears it when not due
+  std::array<const SensorUnit*, kSensorCount> due{}, stale{};
+  int due_count = 0, stale_count = 0;
+  bool ranging = false;
+  for (const SensorUnit* unit : carried_) {
+    if (tick_ % unit->period_ticks == 0) {
+      due[due_count++] = unit;
+      ranging = ranging || unit->ranges;
+    } else if (unit->fresh) {
+      stale[stale_count++] = unit;
+    }
+  }
   if (ranging) ranger_->SetTargets(targets_);
-  // beam directions: unit vectors in the robot frame, rotated by the heading (no trig per beam)
-  static const auto kSonarDirs = [] {
-    std::array<Vec2, kSonarBeams> d;
-    for (int b = 0; b < kSonarBeams; ++b) d[b] = Heading(kSonarAngles[b]);
-    return d;
-  }();
-
-  const double sigma_p = std::sqrt(def_.noise.position_variance_m2);
+  const SensorContext ctx{def_,     *ranger_, robots_, targets_, noise_rng_,
+                          nearby_, home_,     goal_,   std::sqrt(def_.noise.position_variance_m2)};
   // each robot's readings depend on its own state and generator only, so any visiting order
   // gives the same readings; the ranger's bucket order keeps the map it reads in cache
   visit_order_.resize(robots_.size());
@@ -277,51 +283,13 @@ void World::UpdateSensors() {
   else
     for (size_t i = 0; i < robots_.size(); ++i) visit_order_[i] = int(i);
   for (const int i : visit_order_) {
-    RobotState& r = robots_[i];
-    SensorReading& s = r.reading;
-    Rng& rng = noise_rng_[i];
+    SensorReading& s = robots_[i].reading;
     s.tick = tick_;
     s.time_s = time_s();
-    if (carry.position) {
-      s.position_m = r.position_m + r.drift_m;
-      if (sigma_p > 0) s.position_m += sigma_p * Vec2(rng.Normal(), rng.Normal());
-    }
-    if (carry.compass) {
-      s.heading_rad = r.angle_rad;
-      if (def_.noise.compass_stddev_rad > 0)
-        s.heading_rad = WrapAngle(s.heading_rad + def_.noise.compass_stddev_rad * rng.Normal());
-    }
-    const double c = targets_[i].cos_a, sn = targets_[i].sin_a;
-    if (carry.sonar) {
-      std::array<Vec2, kSonarBeams> dirs;
-      for (int b = 0; b < kSonarBeams; ++b) {
-        const Vec2& local = kSonarDirs[b];
-        dirs[b] = {c * local.x() - sn * local.y(), sn * local.x() + c * local.y()};
-      }
-      std::array<double, kSonarBeams> range;
-      ranger_->CastGrid(r.position_m, dirs, kSonarMax_m, range);
-      ranger_->CastTargets(r.position_m, dirs, i, range);
-      for (int b = 0; b < kSonarBeams; ++b) s.sonar_m[b] = std::clamp(range[b], kSonarMin_m, kSonarMax_m);
-    }
-    s.laser_fresh = carry.laser && slow_due;
-    if (s.laser_fresh) {
-      ranger_->Nearby(r.position_m, kLaserMax_m, i, nearby_);
-      s.laser_m.resize(kLaserBeams);
-      ranger_->CastFan(r.position_m, r.angle_rad, -std::numbers::pi / 2, std::numbers::pi / 360, kLaserBeams,
-                       kLaserMax_m, s.laser_m.data(), nearby_);
-    }
-    s.regions_fresh = carry.regions && slow_due;
-    if (s.regions_fresh)
-      for (int z = 0; z < kRegionCount; ++z)
-        s.regions[z] = z < int(def_.zones.size()) && def_.zones[z].rect.Contains(r.position_m);
-    if (carry.landmarks) {
-      auto bearing = [&](int zone) {
-        if (zone < 0) return 0.0;
-        const Vec2 d = def_.zones[zone].rect.Center() - r.position_m;
-        return WrapAngle(std::atan2(d.y(), d.x()) - r.angle_rad);
-      };
-      s.home_bearing_rad = bearing(home_);
-      s.goal_bearing_rad = bearing(goal_);
+    for (int u = 0; u < stale_count; ++u) s.*stale[u]->fresh = false;
+    for (int u = 0; u < due_count; ++u) {
+      due[u]->update(ctx, i, s);
+      if (due[u]->fresh) s.*due[u]->fresh = true;
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "arena/core/error.h"
+#include "arena/core/sensor_unit.h"
 #include "arena/core/world_def.h"
 
 namespace arena {
@@ -118,19 +119,12 @@ OccupancyGrid ParseMap(const Section& s, const std::filesystem::path& base_dir, 
 
 SensorSet ParseSensors(const YAML::Node& n, const Section& parent) {
   if (!n.IsSequence()) parent.Fail("robots.sensors", "expected a list of sensor names");
-  SensorSet set{false, false, false, false, false, false, false};
+  SensorSet set;
   for (const auto& item : n) {
     const std::string name = parent.As<std::string>(item, "robots.sensors");
-    if (name == "position") set.position = true;
-    else if (name == "compass") set.compass = true;
-    else if (name == "odometry") set.odometry = true;
-    else if (name == "sonar") set.sonar = true;
-    else if (name == "laser") set.laser = true;
-    else if (name == "regions") set.regions = true;
-    else if (name == "landmarks") set.landmarks = true;
-    else
-      parent.Fail("robots.sensors", "unknown sensor '" + name +
-                                        "' (position, compass, odometry, sonar, laser, regions, landmarks)");
+    const SensorUnit* unit = FindSensor(name);
+    if (!unit) parent.Fail("robots.sensors", "unknown sensor '" + name + "' (" + SensorNames() + ")");
+    set.Set(unit->id, true);
   }
   return set;
 }

@@ -19,6 +19,7 @@ class b2ContactListener;
 
 namespace arena {
 
+struct SensorUnit;
 
 /// Per-robot state of the run (what changes each tick).
 struct RobotState {
@@ -32,6 +33,8 @@ struct RobotState {
   int deliveries = 0;
   double odometer_m = 0.0;         ///< distance travelled (drives odometric drift)
   Vec2 drift_m = Vec2::Zero();     ///< accumulated odometric drift of the position estimate
+  double encoder_speed_mps = 0.0;  ///< forward speed over the last tick, as the wheel encoders measure it
+  double encoder_turn_radps = 0.0; ///< rotation speed over the last tick, likewise
   SensorReading reading;
 };
 
@@ -80,9 +83,6 @@ class World {
   const WorldDef& def() const { return def_; }
   const Ranger& ranger() const { return *ranger_; }
 
-  /// Whether the laser and region readings are refreshed at this tick (5 Hz).
-  bool SlowSensorsDue() const { return tick_ % kSlowSensorPeriod == 0; }
-
   /// A hash of the whole state (poses, velocities, task, generators): equal hashes after
   /// the same ticks mean identical runs.
   uint64_t StateHash() const;
@@ -106,6 +106,7 @@ class World {
   std::vector<RangeTarget> targets_;
   std::vector<int> nearby_;
   std::vector<int> visit_order_;
+  std::vector<const SensorUnit*> carried_;  // the units of def_.robots.sensors, in registry order
   int home_ = -1, goal_ = -1;
   int64_t tick_ = 0;
   int substeps_ = 1;

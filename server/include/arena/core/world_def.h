@@ -5,24 +5,46 @@
 // world file (see maps/README.md and docs in README.md).
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "arena/core/geometry.h"
 #include "arena/core/map.h"
+#include "arena/protocol/constants.h"
 
 namespace arena {
 
-/// Which sensors of the paper's Table 1 (plus the landmark sensor of section 5.1) a robot carries.
-struct SensorSet {
-  bool position = true;   ///< position estimate (x, y), 10 Hz
-  bool compass = true;    ///< heading, 10 Hz
-  bool odometry = true;   ///< forward speed and rotation speed, 10 Hz
-  bool sonar = true;      ///< 7 beams at -90, -30, -15, 0, 15, 30, 90 deg, 0.5-5 m, 10 Hz
-  bool laser = false;     ///< 361 beams from -90 to 90 deg, 0-8 m, 5 Hz
-  bool regions = true;    ///< 8 binary in/out of rectangular zones, 5 Hz
-  bool landmarks = true;  ///< bearing to the home and goal zone centres (true pose), 10 Hz
+/// The sensors of the paper's Table 1 plus the landmark sensor of section 5.1; each is a unit
+/// of src/core/sensors/ (sensor_unit.h), named in world files as its unit's name says.
+enum class SensorId : uint8_t { kPosition, kCompass, kOdometry, kSonar, kLaser, kRegions, kLandmarks };
+inline constexpr int kSensorCount = 7;
+
+/// Which sensors a robot carries: named flags, none unless named, so that a new sensor is off
+/// wherever a set does not name it.
+class SensorSet {
+ public:
+  /// The empty set.
+  constexpr SensorSet() = default;
+  /// The named sensors.
+  constexpr SensorSet(std::initializer_list<SensorId> ids) {
+    for (SensorId id : ids) Set(id, true);
+  }
+  /// The world file's default: every sensor but the laser.
+  static constexpr SensorSet Default() {
+    return {SensorId::kPosition, SensorId::kCompass, SensorId::kOdometry, SensorId::kSonar, SensorId::kRegions,
+            SensorId::kLandmarks};
+  }
+  /// Whether the set holds `id`.
+  constexpr bool Has(SensorId id) const { return (bits_ >> unsigned(id)) & 1u; }
+  /// Adds (`on`) or removes `id`.
+  constexpr void Set(SensorId id, bool on) { bits_ = on ? bits_ | Bit(id) : bits_ & ~Bit(id); }
+  friend constexpr bool operator==(SensorSet, SensorSet) = default;
+
+ private:
+  static constexpr uint32_t Bit(SensorId id) { return uint32_t(1) << unsigned(id); }
+  uint32_t bits_ = 0;
 };
 
 /// A named rectangle; region detector i reads zone i.
@@ -52,12 +74,12 @@ struct RobotsDef {
   double footprint_m = 0.6;            ///< side of the square robot, metres (paper 5.2.1)
   double max_speed_mps = 1.6;          ///< Pioneer 2-DX top speed, m/s
   double max_turn_rate_radps = 5.236;  ///< Pioneer 2-DX top turn rate (300 deg/s), rad/s
-  SensorSet sensors;
+  SensorSet sensors = SensorSet::Default();
 };
 
 /// Fixed-step physics settings: the first lever on speed versus accuracy.
 struct PhysicsDef {
-  double tick_s = 0.1;          ///< one sensor/demand tick: the paper's 10 Hz
+  double tick_s = protocol::kTick_s;  ///< one sensor/demand tick: the paper's 10 Hz
   /// Box2D steps per tick (each tick_s / substeps long); 0 = auto: the fewest that keep a
   /// robot at top speed within max_step_m per step.
   int substeps = 0;
@@ -84,7 +106,7 @@ struct WorldDef {
   int ZoneIndex(const std::string& name) const;
 };
 
-inline constexpr int kMaxZones = 8;
+inline constexpr int kMaxZones = int(protocol::kRegionCount);  ///< region detector i reads zone i
 inline constexpr int kMaxRobots = 100000;
 
 /// Parses a world file; relative paths resolve against its directory. Throws LoadError
