@@ -260,21 +260,9 @@ void World::Step() {
 }
 
 void World::UpdateSensors() {
-  // the carried units due at this tick; a unit with a fresh flag clears it when not due
-  std::array<const SensorUnit*, kSensorCount> due{}, stale{};
-  int due_count = 0, stale_count = 0;
   bool ranging = false;
-  for (const SensorUnit* unit : carried_) {
-    if (tick_ % unit->period_ticks == 0) {
-      due[due_count++] = unit;
-      ranging = ranging || unit->ranges;
-    } else if (unit->fresh) {
-      stale[stale_count++] = unit;
-    }
-  }
+  for (const SensorUnit* unit : carried_) ranging = ranging || (unit->ranges && tick_ % unit->period_ticks == 0);
   if (ranging) ranger_->SetTargets(targets_);
-  const SensorContext ctx{def_,     *ranger_, robots_, targets_, noise_rng_,
-                          nearby_, home_,     goal_,   std::sqrt(def_.noise.position_variance_m2)};
   // each robot's readings depend on its own state and generator only, so any visiting order
   // gives the same readings; the ranger's bucket order keeps the map it reads in cache
   visit_order_.resize(robots_.size());
@@ -282,15 +270,26 @@ void World::UpdateSensors() {
     std::ranges::copy(ranger_->TargetsInBucketOrder(), visit_order_.begin());
   else
     for (size_t i = 0; i < robots_.size(); ++i) visit_order_[i] = int(i);
-  for (const int i : visit_order_) {
-    SensorReading& s = robots_[i].reading;
-    s.tick = tick_;
-    s.time_s = time_s();
-    for (int u = 0; u < stale_count; ++u) s.*stale[u]->fresh = false;
-    for (int u = 0; u < due_count; ++u) {
-      due[u]->update(ctx, i, s);
-      if (due[u]->fresh) s.*due[u]->fresh = true;
-    }
+  for (RobotState& r : robots_) {
+    r.reading.tick = tick_;
+    r.reading.time_s = time_s();
+  }
+  const SensorContext ctx{.def = def_,
+                          .ranger = *ranger_,
+                          .robots = robots_,
+                          .order = visit_order_,
+                          .squares = targets_,
+                          .noise = noise_rng_,
+                          .nearby = nearby_,
+                          .home_zone = home_,
+                          .goal_zone = goal_,
+                          .position_sigma_m = std::sqrt(def_.noise.position_variance_m2)};
+  // unit by unit: each robot still draws its noise in unit order, from its own generator
+  for (const SensorUnit* unit : carried_) {
+    const bool due = tick_ % unit->period_ticks == 0;
+    if (due) unit->update(ctx);
+    if (unit->fresh)
+      for (RobotState& r : robots_) r.reading.*unit->fresh = due;
   }
 }
 

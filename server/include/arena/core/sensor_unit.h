@@ -21,7 +21,8 @@ namespace arena {
 struct SensorContext {
   const WorldDef& def;
   const Ranger& ranger;                  ///< robot squares set when a carried ranging unit is due
-  std::span<const RobotState> robots;
+  std::span<RobotState> robots;          ///< a unit writes only each robot's reading
+  std::span<const int> order;            ///< the robots to read, in the order to read them
   std::span<const RangeTarget> squares;  ///< each robot's square with Box2D's rotation
   std::span<Rng> noise;                  ///< each robot's noise generator
   std::vector<int>& nearby;              ///< scratch for Ranger::Nearby
@@ -37,11 +38,17 @@ struct SensorUnit {
   bool ranges = false;    ///< casts rays against robots: the ranger needs this tick's squares
   /// The reading's "new this tick" flag, or nullptr for a sensor that reads every tick.
   bool SensorReading::*fresh = nullptr;
-  /// Reads robot `robot` into `s`; draws its noise, if any, from ctx.noise[robot].
-  void (*update)(const SensorContext& ctx, int robot, SensorReading& s) = nullptr;
+  /// Reads every robot of ctx.order; robot i's noise, if any, comes from ctx.noise[i] only.
+  void (*update)(const SensorContext& ctx) = nullptr;
   /// Copies the reading into the sensor message's fields.
   void (*publish)(const SensorReading& s, protocol::Sensor& m) = nullptr;
 };
+
+/// A unit's update from its reading of one robot, inlined into the loop over the robots.
+template <void (*Read)(const SensorContext& ctx, int robot, SensorReading& s)>
+void EachRobot(const SensorContext& ctx) {
+  for (const int i : ctx.order) Read(ctx, i, ctx.robots[i].reading);
+}
 
 /// Every sensor, in SensorId order: the order a robot's units read (and draw their noise).
 std::span<const SensorUnit* const> SensorUnits();

@@ -15,6 +15,6 @@ void Publish(const SensorReading& s, protocol::Sensor& m) { m.heading_rad = s.he
 
 }  // namespace
 
-const SensorUnit kCompass{.id = SensorId::kCompass, .name = "compass", .update = Update, .publish = Publish};
+const SensorUnit kCompass{.id = SensorId::kCompass, .name = "compass", .update = EachRobot<Update>, .publish = Publish};
 
 }  // namespace arena::sensors

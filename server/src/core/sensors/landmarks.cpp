@@ -26,6 +26,6 @@ void Publish(const SensorReading& s, protocol::Sensor& m) {
 }  // namespace
 
 const SensorUnit kLandmarks{
-    .id = SensorId::kLandmarks, .name = "landmarks", .update = Update, .publish = Publish};
+    .id = SensorId::kLandmarks, .name = "landmarks", .update = EachRobot<Update>, .publish = Publish};
 
 }  // namespace arena::sensors

@@ -28,7 +28,7 @@ const SensorUnit kLaser{.id = SensorId::kLaser,
                         .period_ticks = kSlowSensorPeriod,
                         .ranges = true,
                         .fresh = &SensorReading::laser_fresh,
-                        .update = Update,
+                        .update = EachRobot<Update>,
                         .publish = Publish};
 
 }  // namespace arena::sensors

@@ -19,7 +19,7 @@ const SensorUnit kRegions{.id = SensorId::kRegions,
                           .name = "regions",
                           .period_ticks = kSlowSensorPeriod,
                           .fresh = &SensorReading::regions_fresh,
-                          .update = Update,
+                          .update = EachRobot<Update>,
                           .publish = Publish};
 
 }  // namespace arena::sensors

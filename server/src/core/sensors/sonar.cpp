@@ -34,6 +34,6 @@ void Publish(const SensorReading& s, protocol::Sensor& m) { m.sonar_m.emplace(s.
 }  // namespace
 
 const SensorUnit kSonar{
-    .id = SensorId::kSonar, .name = "sonar", .ranges = true, .update = Update, .publish = Publish};
+    .id = SensorId::kSonar, .name = "sonar", .ranges = true, .update = EachRobot<Update>, .publish = Publish};
 
 }  // namespace arena::sensors
