@@ -34,7 +34,8 @@ void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options) {
     if (options.laser && !r.reading.laser_m.empty())
       for (int b = 0; b < kLaserBeams; b += 4)
         canvas.Line(r.position_m,
-                    r.position_m + r.reading.laser_m[b] * Heading(r.angle_rad + (b - 180) * (M_PI / 360)),
+                    r.position_m + r.reading.laser_m[b] *
+                                       Heading(r.angle_rad + protocol::kLaserFirst_rad + b * protocol::kLaserStep_rad),
                     {120, 40, 40}, 1.0);
     const Vec2 corners[4] = {r.position_m + half * (fwd + left), r.position_m + half * (-fwd + left),
                              r.position_m + half * (-fwd - left), r.position_m + half * (fwd - left)};

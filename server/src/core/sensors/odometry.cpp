@@ -18,6 +18,7 @@ void Publish(const SensorReading& s, protocol::Sensor& m) {
 
 }  // namespace
 
-const SensorUnit kOdometry{.id = SensorId::kOdometry, .name = "odometry", .update = EachRobot<Update>, .publish = Publish};
+const SensorUnit kOdometry{
+    .id = SensorId::kOdometry, .name = "odometry", .update = EachRobot<Update>, .publish = Publish};
 
 }  // namespace arena::sensors

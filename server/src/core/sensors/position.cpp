@@ -18,6 +18,7 @@ void Publish(const SensorReading& s, protocol::Sensor& m) {
 
 }  // namespace
 
-const SensorUnit kPosition{.id = SensorId::kPosition, .name = "position", .update = EachRobot<Update>, .publish = Publish};
+const SensorUnit kPosition{
+    .id = SensorId::kPosition, .name = "position", .update = EachRobot<Update>, .publish = Publish};
 
 }  // namespace arena::sensors
