@@ -27,14 +27,15 @@ void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options) {
   for (int i = 0; i < world.robot_count(); ++i) {
     const RobotState& r = world.robot(i);
     const Vec2 fwd = Heading(r.angle_rad), left = Heading(r.angle_rad + M_PI / 2);
-    if (options.sonar && def.robots.sensors.sonar)
+    if (options.sonar && def.robots.sensors.Has(SensorId::kSonar))
       for (int b = 0; b < kSonarBeams; ++b)
         canvas.Line(r.position_m, r.position_m + r.reading.sonar_m[b] * Heading(r.angle_rad + kSonarAngles[b]),
                     {40, 90, 160}, 1.0);
     if (options.laser && !r.reading.laser_m.empty())
       for (int b = 0; b < kLaserBeams; b += 4)
         canvas.Line(r.position_m,
-                    r.position_m + r.reading.laser_m[b] * Heading(r.angle_rad + (b - 180) * (M_PI / 360)),
+                    r.position_m + r.reading.laser_m[b] *
+                                       Heading(r.angle_rad + protocol::kLaserFirst_rad + b * protocol::kLaserStep_rad),
                     {120, 40, 40}, 1.0);
     const Vec2 corners[4] = {r.position_m + half * (fwd + left), r.position_m + half * (-fwd + left),
                              r.position_m + half * (-fwd - left), r.position_m + half * (fwd - left)};
