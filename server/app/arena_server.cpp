@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
       def.robots.poses.clear();
     }
     if (noise_variance >= 0) def.noise.position_variance_m2 = noise_variance;
+    if (def.robots.count == 0) throw arena::LoadError(world_path, "key 'robots.count': 0 robots, nothing to serve");
     arena::net::ServerHooks hooks;
 #ifdef ARENA_HAVE_RENDER
     std::unique_ptr<arena::VideoRecorder> recorder;

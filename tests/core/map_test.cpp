@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "arena/core/error.h"
+#include "fifo.h"
 
 namespace arena {
 namespace {
@@ -131,6 +132,64 @@ TEST_F(MapFiles, BadInputsNameTheFileAndProblem) {
                "not found");
   expect_error([&] { LoadRosMap(Write("r.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0,0,0.5]\n")); }, "r.yaml",
                "rotated");
+}
+
+TEST_F(MapFiles, SizeErrorsNameTheLimitThatApplies) {
+  auto problem = [](const fs::path& p) {
+    try {
+      LoadBitmap({p, 0.1});
+    } catch (const LoadError& e) {
+      return e.problem();
+    }
+    return std::string("no error");
+  };
+  // within the per-side limit, over the cell limit
+  EXPECT_EQ(problem(Write("square.pgm", "P5\n20000 20000\n255\n")),
+            "image size 20000x20000 has 400000000 cells, at most 268435456");
+  EXPECT_EQ(problem(Write("long.pgm", "P5\n70000 1\n255\n")), "image size 70000x1 is outside the accepted 1..65536 per side");
+}
+
+TEST_F(MapFiles, NonRegularFilesAreRefused) {
+  const testing::Fifo image(dir_ / "fifo.pgm");
+  try {
+    LoadBitmap({image.path(), 0.1});
+    ADD_FAILURE() << "a FIFO was read as an image";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "map image is not a regular file");
+  }
+  EXPECT_FALSE(image.opened());
+  const testing::Fifo yaml(dir_ / "fifo.yaml");
+  try {
+    LoadRosMap(yaml.path());
+    ADD_FAILURE() << "a FIFO was read as a ROS map";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "map YAML is not a regular file");
+  }
+  EXPECT_FALSE(yaml.opened());
+  try {
+    LoadBitmap({dir_, 0.1});
+    ADD_FAILURE() << "a directory was read as an image";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "map image is not a regular file");
+  }
+}
+
+TEST_F(MapFiles, RosOriginMustBeFinite) {
+  Pgm("ok.pgm", 1, 1, {255});
+  const fs::path yaml = Write("n.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [.nan, 0, 0]\n");
+  try {
+    LoadRosMap(yaml);
+    ADD_FAILURE() << "a NaN origin was accepted";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.file(), yaml.string()) << "the YAML is wrong, not the image";
+    EXPECT_EQ(e.problem(), "key 'origin': not finite");
+  }
+}
+
+TEST(GridFromAscii, EmptyTextHasNoCells) {
+  EXPECT_THROW(GridFromAscii("", 1.0), LoadError);
+  EXPECT_THROW(GridFromAscii("\n\n", 1.0), LoadError);
+  EXPECT_EQ(GridFromAscii("#.\n", 1.0).width, 2);
 }
 
 TEST(MergeOccupiedCells, RectanglesCoverTheGridExactly) {

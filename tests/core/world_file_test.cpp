@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "arena/core/error.h"
 #include "arena/core/world_def.h"
+#include "fifo.h"
 
 namespace arena {
 namespace {
@@ -91,6 +95,54 @@ TEST(WorldFile, ErrorsNameTheKey) {
   std::string nine = map + "zones:\n";
   for (int i = 0; i < 9; ++i) nine += "  - {name: z" + std::to_string(i) + ", min_m: [0, 0], max_m: [1, 1]}\n";
   EXPECT_NE(ErrorOf(nine + "robots: {count: 0}\n").find("at most 8"), std::string::npos);
+}
+
+TEST(WorldFile, NamedZonesMustExist) {
+  const std::string map = "map: {ascii: \"......\\n......\\n......\\n\", resolution_m: 1}\n";
+  const std::string zones = "zones: [{name: home, min_m: [0, 0], max_m: [3, 3]}, {name: goal, min_m: [3, 0], max_m: [6, 3]}]\n";
+  EXPECT_EQ(ErrorOf(map + zones + "goal_zone: gaol\nrobots: {count: 1}\n"), "key 'goal_zone': no zone named 'gaol'");
+  EXPECT_EQ(ErrorOf(map + zones + "home_zone: hmoe\nrobots: {count: 1}\n"), "key 'home_zone': no zone named 'hmoe'");
+  EXPECT_EQ(ErrorOf(map + zones + "robots: {count: 0, start_zone: hmoe}\n"),
+            "key 'robots.start_zone': no zone named 'hmoe'");
+  EXPECT_EQ(ErrorOf(map + zones + "home_zone: goal\ngoal_zone: home\nrobots: {count: 1, start_zone: goal}\n"),
+            "no error");
+}
+
+TEST(WorldFile, EmptyOrOversizedAsciiMapIsAnError) {
+  EXPECT_EQ(ErrorOf("map: {ascii: \"\"}\nrobots: {count: 0}\n"), "key 'map.ascii': no cells");
+  EXPECT_EQ(ErrorOf("map: {ascii: \"\\n\\n\"}\nrobots: {count: 0}\n"), "key 'map.ascii': no cells");
+  // 70000 columns by 2 rows: over the per-side limit; 20000 by 20000 would be over the cell limit
+  const std::string wide = "map:\n  ascii: |\n    " + std::string(70000, '.') + "\n    .\nrobots: {count: 0}\n";
+  EXPECT_NE(ErrorOf(wide).find("key 'map.ascii': 70000x2 cells, at most 65536 per side"), std::string::npos);
+}
+
+TEST(WorldFile, NonFiniteNumbersNameTheirKey) {
+  const std::string image = std::string(ARENA_SOURCE_DIR) + "/maps/easy.png";
+  EXPECT_EQ(ErrorOf("map: {image: " + image + ", origin_m: [.nan, 0]}\nrobots: {count: 0}\n"),
+            "key 'map.origin_m': expected finite [x, y] in metres");
+  EXPECT_EQ(ErrorOf("map: {ascii: \"..\", origin_m: [0, .inf]}\nrobots: {count: 0}\n"),
+            "key 'map.origin_m': expected finite [x, y] in metres");
+  EXPECT_EQ(ErrorOf("map: {ascii: \"..\"}\nrobots: {poses: [[0.5, 0.5, .nan]]}\n"),
+            "key 'robots.poses': expected finite [x_m, y_m, heading_rad]");
+}
+
+TEST(WorldFile, AKeyThatIsNotANameIsALoadError) {
+  EXPECT_NE(ErrorOf("map: {ascii: \"..\"}\n[1, 2]: 3\n").find("a key that is not a name (line 2)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("map: {ascii: \"..\", {a: 1}: 2}\n").find("key 'map': a key that is not a name"),
+            std::string::npos);
+}
+
+TEST(WorldFile, NonRegularWorldFileIsRefused) {
+  const testing::Fifo fifo(std::filesystem::temp_directory_path() /
+                           ("arena_world_fifo_" + std::to_string(::getpid())));
+  try {
+    LoadWorldFile(fifo.path());
+    ADD_FAILURE() << "a FIFO was read as a world file";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "world file is not a regular file");
+  }
+  EXPECT_FALSE(fifo.opened());
 }
 
 TEST(WorldFile, MissingFileIsAnError) {

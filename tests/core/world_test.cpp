@@ -3,7 +3,9 @@
 #include <box2d/box2d.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <numbers>
 #include <thread>
 
 #include "arena/core/error.h"
@@ -57,6 +59,42 @@ TEST(World, RandomStartPosesAreInsideHomeAndDoNotOverlap) {
 
 TEST(World, TooManyRobotsForTheZoneIsAnError) {
   EXPECT_THROW(World(Room("count: 200"), 1), LoadError);
+}
+
+TEST(World, NoRobotsNeedNoStartZone) {
+  // no zone at all, and zones none of which is the start zone
+  const World bare(ParseWorld("map: {ascii: \"....\\n....\\n\", resolution_m: 1}\nrobots: {count: 0}\n", "."), 1);
+  EXPECT_EQ(bare.robot_count(), 0);
+  const World other(ParseWorld("map: {ascii: \"....\\n....\\n\", resolution_m: 1}\n"
+                               "zones: [{name: dock, min_m: [0, 0], max_m: [2, 2]}]\nrobots: {count: 0}\n",
+                               "."),
+                    1);
+  EXPECT_EQ(other.robot_count(), 0);
+}
+
+TEST(World, TheDocumentedMaximumOfRobotsIsPlaced) {
+  // 500 m x 500 m of open floor, all of it the start zone: 100,000 robots of 0.6 m
+  const int side = 500;
+  std::string text = "map:\n  resolution_m: 1.0\n  ascii: |\n";
+  for (int row = 0; row < side; ++row) text += "    " + std::string(side, '.') + "\n";
+  text += "zones: [{name: home, min_m: [0, 0], max_m: [500, 500]}]\n";
+  text += "robots: {count: 100000, sensors: [position]}\n";
+  const World world(ParseWorld(text, "."), 5);
+  ASSERT_EQ(world.robot_count(), kMaxRobots);
+  // no two overlap: sorted by x, only neighbours within the circumcircle distance can
+  std::vector<int> order(kMaxRobots);
+  for (int i = 0; i < kMaxRobots; ++i) order[i] = i;
+  std::ranges::sort(order, {}, [&](int i) { return world.robot(i).position_m.x(); });
+  const double reach_m = 0.6 * std::numbers::sqrt2;
+  for (size_t a = 0; a < order.size(); ++a) {
+    const RobotState& ra = world.robot(order[a]);
+    ASSERT_TRUE(world.def().zones[0].rect.Contains(ra.position_m));
+    for (size_t b = a + 1; b < order.size(); ++b) {
+      const RobotState& rb = world.robot(order[b]);
+      if (rb.position_m.x() - ra.position_m.x() > reach_m) break;
+      ASSERT_FALSE(SquaresOverlap(ra.position_m, ra.angle_rad, rb.position_m, rb.angle_rad, 0.3));
+    }
+  }
 }
 
 TEST(World, DemandsMoveTheRobotAndAreClamped) {

@@ -20,6 +20,8 @@ bool OccupancyGrid::OccupiedAt(const Vec2& p) const {
 OccupancyGrid LoadBitmap(const BitmapDef& def) {
   const std::string file = def.image.string();
   if (!std::filesystem::exists(def.image)) throw LoadError(file, "map image not found");
+  // a FIFO or device would block or never end the read
+  if (!std::filesystem::is_regular_file(def.image)) throw LoadError(file, "map image is not a regular file");
   if (!(def.resolution_m > 1e-4 && def.resolution_m <= 100.0))
     throw LoadError(file, "resolution " + std::to_string(def.resolution_m) +
                               " m/pixel is outside (0.0001, 100]");
@@ -31,9 +33,13 @@ OccupancyGrid LoadBitmap(const BitmapDef& def) {
   int w = 0, h = 0, channels = 0;
   if (!stbi_info(file.c_str(), &w, &h, &channels))
     throw LoadError(file, std::string("not a readable PNG, PGM or BMP image (") + stbi_failure_reason() + ")");
-  if (w <= 0 || h <= 0 || w > kMaxGridSide || h > kMaxGridSide || int64_t(w) * h > kMaxGridCells)
-    throw LoadError(file, "image size " + std::to_string(w) + "x" + std::to_string(h) +
-                              " is outside the accepted 1.." + std::to_string(kMaxGridSide) + " per side");
+  const std::string size = std::to_string(w) + "x" + std::to_string(h);
+  if (w <= 0 || h <= 0 || w > kMaxGridSide || h > kMaxGridSide)
+    throw LoadError(file, "image size " + size + " is outside the accepted 1.." + std::to_string(kMaxGridSide) +
+                              " per side");
+  if (int64_t(w) * h > kMaxGridCells)
+    throw LoadError(file, "image size " + size + " has " + std::to_string(int64_t(w) * h) + " cells, at most " +
+                              std::to_string(kMaxGridCells));
   unsigned char* pixels = stbi_load(file.c_str(), &w, &h, &channels, 1);
   if (!pixels) throw LoadError(file, std::string("corrupt image: ") + stbi_failure_reason());
 
@@ -59,6 +65,7 @@ OccupancyGrid LoadBitmap(const BitmapDef& def) {
 OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path) {
   const std::string file = yaml_path.string();
   if (!std::filesystem::exists(yaml_path)) throw LoadError(file, "map YAML not found");
+  if (!std::filesystem::is_regular_file(yaml_path)) throw LoadError(file, "map YAML is not a regular file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);
@@ -69,8 +76,10 @@ OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path) {
   static const std::set<std::string> kKeys = {"image", "resolution", "origin", "negate",
                                               "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (!kKeys.count(key)) throw LoadError(file, "unknown key '" + key + "' (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+    const std::string line = " (line " + std::to_string(kv.first.Mark().line + 1) + ")";
+    if (!kv.first.IsScalar()) throw LoadError(file, "a key that is not a name" + line);
+    const std::string key = kv.first.Scalar();
+    if (!kKeys.count(key)) throw LoadError(file, "unknown key '" + key + "'" + line);
   }
   auto need = [&](const char* key) {
     if (!root[key]) throw LoadError(file, std::string("missing key '") + key + "'");
@@ -85,6 +94,7 @@ OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path) {
     if (!origin.IsSequence() || origin.size() < 2 || origin.size() > 3)
       throw LoadError(file, "key 'origin' must be [x, y] or [x, y, yaw]");
     def.origin_m = {origin[0].as<double>(), origin[1].as<double>()};
+    if (!def.origin_m.allFinite()) throw LoadError(file, "key 'origin': not finite");
     if (origin.size() == 3 && origin[2].as<double>() != 0.0)
       throw LoadError(file, "key 'origin': a rotated map (yaw != 0) is not supported");
     if (root["negate"]) def.negate = root["negate"].as<int>() != 0;
@@ -110,9 +120,18 @@ OccupancyGrid GridFromAscii(std::string_view rows, double resolution_m, Vec2 ori
     if (end > start) lines.push_back(rows.substr(start, end - start));
     start = end + 1;
   }
+  size_t width = 0;
+  for (auto line : lines) width = std::max(width, line.size());
+  if (lines.empty() || width == 0) throw LoadError("ascii map", "no cells");
+  if (width > size_t(kMaxGridSide) || lines.size() > size_t(kMaxGridSide))
+    throw LoadError("ascii map", std::to_string(width) + "x" + std::to_string(lines.size()) +
+                                     " cells, at most " + std::to_string(kMaxGridSide) + " per side");
+  if (int64_t(width) * int64_t(lines.size()) > kMaxGridCells)
+    throw LoadError("ascii map", std::to_string(width) + "x" + std::to_string(lines.size()) + " cells, at most " +
+                                     std::to_string(kMaxGridCells) + " in all");
   OccupancyGrid grid;
   grid.height = int(lines.size());
-  for (auto line : lines) grid.width = std::max(grid.width, int(line.size()));
+  grid.width = int(width);
   grid.resolution_m = resolution_m;
   grid.origin_m = origin_m;
   grid.cells.assign(size_t(grid.width) * grid.height, 0);

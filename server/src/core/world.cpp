@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
+#include <utility>
 
 #include "arena/core/error.h"
 #include "arena/core/ranger.h"
@@ -89,6 +91,7 @@ void World::PlaceRobots(Rng& rng) {
     }
     return;
   }
+  if (rd.count == 0) return;  // no start zone needed (nor perhaps present)
   const Rect zone = def_.zones[def_.ZoneIndex(rd.start_zone)].rect;
   const double reach = half * std::numbers::sqrt2;  // a square of any heading fits in this circle
   const Vec2 lo = zone.min_m + Vec2(reach, reach), hi = zone.max_m - Vec2(reach, reach);
@@ -104,6 +107,26 @@ void World::PlaceRobots(Rng& rng) {
         if (g.Occupied(x, y) && (g.CellCenter(x, y) - p).norm() < reach + g.resolution_m) return false;
     return true;
   };
+  // placed robots bucketed by cell: squares further apart than their circumcircles cannot
+  // overlap, so with cells that wide only the 3x3 cells around a draw hold candidates
+  const double margin_half = half * 1.02;
+  const double cell_m = 2.0 * std::numbers::sqrt2 * margin_half * (1.0 + 1e-9);
+  auto cell_of = [&](const Vec2& p) {
+    return std::pair{int64_t(std::floor((p.x() - lo.x()) / cell_m)), int64_t(std::floor((p.y() - lo.y()) / cell_m))};
+  };
+  auto key = [](int64_t cx, int64_t cy) { return (uint64_t(cx) << 32) ^ uint64_t(uint32_t(cy)); };
+  std::unordered_map<uint64_t, std::vector<int>> placed_in;
+  auto overlaps_placed = [&](const Vec2& p, double a) {
+    const auto [cx, cy] = cell_of(p);
+    for (int64_t y = cy - 1; y <= cy + 1; ++y)
+      for (int64_t x = cx - 1; x <= cx + 1; ++x) {
+        const auto it = placed_in.find(key(x, y));
+        if (it == placed_in.end()) continue;
+        for (int j : it->second)
+          if (SquaresOverlap(p, a, robots_[j].position_m, robots_[j].angle_rad, margin_half)) return true;
+      }
+    return false;
+  };
   // rejection sampling of non-overlapping poses with random headings
   const int kAttemptsPerRobot = 20000;
   for (int i = 0; i < rd.count; ++i) {
@@ -111,13 +134,11 @@ void World::PlaceRobots(Rng& rng) {
     for (int attempt = 0; attempt < kAttemptsPerRobot && !placed; ++attempt) {
       const Vec2 p(rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y()));
       const double a = rng.Uniform(-std::numbers::pi, std::numbers::pi);
-      if (!clear_of_walls(p)) continue;
-      bool overlaps = false;
-      for (int j = 0; j < i && !overlaps; ++j)
-        overlaps = SquaresOverlap(p, a, robots_[j].position_m, robots_[j].angle_rad, half * 1.02);
-      if (overlaps) continue;
+      if (!clear_of_walls(p) || overlaps_placed(p, a)) continue;
       robots_[i].position_m = p;
       robots_[i].angle_rad = a;
+      const auto [cx, cy] = cell_of(p);
+      placed_in[key(cx, cy)].push_back(i);
       placed = true;
     }
     if (!placed)

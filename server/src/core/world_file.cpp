@@ -33,10 +33,10 @@ class Section {
       : node_(node), path_(std::move(path)), source_(source) {
     if (!node_.IsMap()) Fail("expected a mapping");
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (!keys.count(key))
-        throw LoadError(source_, "unknown key '" + Join(key) + "' (line " +
-                                     std::to_string(kv.first.Mark().line + 1) + ")");
+      const std::string line = " (line " + std::to_string(kv.first.Mark().line + 1) + ")";
+      if (!kv.first.IsScalar()) Fail("a key that is not a name" + line);
+      const std::string key = kv.first.Scalar();
+      if (!keys.count(key)) throw LoadError(source_, "unknown key '" + Join(key) + "'" + line);
     }
   }
 
@@ -70,7 +70,9 @@ class Section {
 
   Vec2 Point(const YAML::Node& n, const std::string& where) const {
     if (!n.IsSequence() || n.size() != 2) Fail(where, "expected [x, y] in metres");
-    return {As<double>(n[0], where), As<double>(n[1], where)};
+    const Vec2 p(As<double>(n[0], where), As<double>(n[1], where));
+    if (!p.allFinite()) Fail(where, "expected finite [x, y] in metres");
+    return p;
   }
 
   [[noreturn]] void Fail(const std::string& problem) const { Fail(path_, problem); }
@@ -105,7 +107,13 @@ OccupancyGrid ParseMap(const Section& s, const std::filesystem::path& base_dir, 
   }
   const double resolution = s.Number("resolution_m", 0.1, 1e-4, 100.0);
   const Vec2 origin = s.Has("origin_m") ? s.Point(s.Node("origin_m"), "map.origin_m") : Vec2::Zero();
-  if (s.Has("ascii")) return GridFromAscii(s.Get<std::string>("ascii", ""), resolution, origin);
+  if (s.Has("ascii")) {
+    try {
+      return GridFromAscii(s.Get<std::string>("ascii", ""), resolution, origin);
+    } catch (const LoadError& e) {
+      s.Fail("map.ascii", e.problem());
+    }
+  }
   BitmapDef def;
   def.image = resolve(s.Get<std::string>("image", ""));
   def.resolution_m = resolution;
@@ -165,8 +173,14 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
       def.zones.push_back(zone);
     }
   }
-  def.home_zone = top.Get<std::string>("home_zone", def.home_zone);
-  def.goal_zone = top.Get<std::string>("goal_zone", def.goal_zone);
+  // a zone named explicitly must exist (a typo would leave the run without a task)
+  auto zone_name = [&](const Section& s, const char* key, const std::string& fallback) {
+    const std::string name = s.Get<std::string>(key, fallback);
+    if (s.Has(key) && def.ZoneIndex(name) < 0) s.Fail(s.Join(key), "no zone named '" + name + "'");
+    return name;
+  };
+  def.home_zone = zone_name(top, "home_zone", def.home_zone);
+  def.goal_zone = zone_name(top, "goal_zone", def.goal_zone);
 
   if (top.Has("robots")) {
     const Section r(top.Node("robots"), "robots", source,
@@ -180,11 +194,12 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
         if (!p.IsSequence() || p.size() != 3) r.Fail("robots.poses", "expected [x_m, y_m, heading_rad]");
         rd.poses.emplace_back(r.As<double>(p[0], "robots.poses"), r.As<double>(p[1], "robots.poses"),
                               r.As<double>(p[2], "robots.poses"));
+        if (!rd.poses.back().allFinite()) r.Fail("robots.poses", "expected finite [x_m, y_m, heading_rad]");
       }
       rd.count = int(rd.poses.size());
     }
     rd.count = r.Get<int>("count", rd.count);
-    rd.start_zone = r.Get<std::string>("start_zone", rd.start_zone);
+    rd.start_zone = zone_name(r, "start_zone", rd.start_zone);
     rd.footprint_m = r.Number("footprint_m", rd.footprint_m, 0.05, 10.0);
     rd.max_speed_mps = r.Number("max_speed_mps", rd.max_speed_mps, 0.0, 100.0);
     rd.max_turn_rate_radps = r.Number("max_turn_rate_radps", rd.max_turn_rate_radps, 0.0, 100.0);
@@ -213,6 +228,9 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
 }
 
 WorldDef LoadWorldFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw LoadError(path.string(), "world file is not a regular file");
   std::ifstream in(path);
   if (!in) throw LoadError(path.string(), "world file not found or not readable");
   std::stringstream text;
@@ -225,6 +243,7 @@ void ValidateWorld(const WorldDef& def) {
   if (def.zones.size() > size_t(kMaxZones))
     throw LoadError(src, "key 'zones': " + std::to_string(def.zones.size()) + " zones, at most " +
                              std::to_string(kMaxZones));
+  if (def.grid.width <= 0 || def.grid.height <= 0) throw LoadError(src, "key 'map': the map has no cells");
   const Rect bounds = def.grid.Bounds();
   for (size_t i = 0; i < def.zones.size(); ++i) {
     const ZoneDef& z = def.zones[i];

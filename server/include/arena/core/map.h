@@ -45,7 +45,8 @@ struct BitmapDef {
 inline constexpr int kMaxGridSide = 65536;
 inline constexpr int64_t kMaxGridCells = int64_t(1) << 28;
 
-/// Loads a bitmap (the top row of the image is +y). Throws LoadError naming the file.
+/// Loads a bitmap (the top row of the image is +y); refuses anything but a regular file.
+/// Throws LoadError naming the file.
 OccupancyGrid LoadBitmap(const BitmapDef& def);
 
 /// Loads a ROS map_server / nav2 map YAML (image, resolution, origin, negate,
@@ -53,7 +54,7 @@ OccupancyGrid LoadBitmap(const BitmapDef& def);
 OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path);
 
 /// Builds a grid from text rows ('#' occupied, anything else free), the first row at the
-/// top; for tests and examples.
+/// top; throws LoadError (file "ascii map") when it has no cells or more than the limits.
 OccupancyGrid GridFromAscii(std::string_view rows, double resolution_m, Vec2 origin_m = Vec2::Zero());
 
 /// A block of cells [x0, x1) x [y0, y1).
