@@ -19,6 +19,15 @@ if(ARENA_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# ARENA_FUZZ builds the libFuzzer harnesses of fuzz/ (clang; scripts/fuzz uses build-fuzz):
+# every library gets coverage instrumentation, ASan and UBSan, and UB aborts
+option(ARENA_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+if(ARENA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Debian 12 packages: see scripts/setup for the list
 find_package(box2d 2.4 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -44,6 +53,10 @@ if(NOT ARENA_PROTOCOL_ONLY)
   add_subdirectory(cli)
   add_subdirectory(server)
   add_subdirectory(clients/cpp)
+endif()
+
+if(ARENA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(ARENA_BUILD_TESTS)

@@ -1,0 +1,17 @@
+// World files: any text gives a WorldDef or a LoadError, nothing else (no other exception,
+// no crash, no hang). Relative map paths resolve against maps/.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "arena/core/error.h"
+#include "arena/core/world_def.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    arena::ParseWorld(text, ARENA_FUZZ_MAP_DIR, "fuzz.yaml");
+  } catch (const arena::LoadError&) {
+  }
+  return 0;
+}
