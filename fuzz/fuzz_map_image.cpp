@@ -13,14 +13,26 @@
 
 namespace {
 
-std::filesystem::path ScratchFile() {
-  return std::filesystem::temp_directory_path() / ("arena_fuzz_map_" + std::to_string(::getpid()) + ".img");
-}
+// the file the loader reads, in memory when there is a tmpfs (on disk an input costs
+// milliseconds), removed at exit
+struct ScratchFile {
+  ScratchFile() {
+    const std::filesystem::path shm = "/dev/shm";
+    const auto dir = std::filesystem::is_directory(shm) ? shm : std::filesystem::temp_directory_path();
+    path = dir / ("arena_fuzz_map_" + std::to_string(::getpid()) + ".img");
+  }
+  ~ScratchFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+  std::filesystem::path path;
+};
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const std::filesystem::path file = ScratchFile();
+  static const ScratchFile scratch;
+  const std::filesystem::path& file = scratch.path;
   {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
