@@ -172,6 +172,14 @@ TEST_F(MapFiles, NonRegularFilesAreRefused) {
   } catch (const LoadError& e) {
     EXPECT_EQ(e.problem(), "map image is not a regular file");
   }
+  // a name the system refuses is a LoadError too, not a filesystem_error
+  const fs::path too_long = dir_ / std::string(5000, 'x');
+  try {
+    LoadBitmap({too_long, 0.1});
+    ADD_FAILURE() << "a 5000-byte name was accepted";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "map image cannot be read: File name too long");
+  }
 }
 
 TEST_F(MapFiles, RosOriginMustBeFinite) {

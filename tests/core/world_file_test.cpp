@@ -147,6 +147,9 @@ TEST(WorldFile, NonRegularWorldFileIsRefused) {
 
 TEST(WorldFile, MissingFileIsAnError) {
   EXPECT_THROW(LoadWorldFile("/no/such/world.yaml"), LoadError);
+  EXPECT_THROW(LoadWorldFile(std::string(5000, 'x')), LoadError);
+  EXPECT_NE(ErrorOf("map: {image: " + std::string(5000, 'x') + "}\n").find("cannot be read: File name too long"),
+            std::string::npos);
 }
 
 TEST(WorldFile, ShippedWorldsLoad) {

@@ -17,11 +17,19 @@ bool OccupancyGrid::OccupiedAt(const Vec2& p) const {
   return Occupied(int(std::floor(c.x())), int(std::floor(c.y())));
 }
 
+void RequireRegularFile(const std::filesystem::path& path, const std::string& what) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (status.type() == std::filesystem::file_type::not_found) throw LoadError(path.string(), what + " not found");
+  if (ec) throw LoadError(path.string(), what + " cannot be read: " + ec.message());
+  // a FIFO or device would block or never end the read
+  if (status.type() != std::filesystem::file_type::regular)
+    throw LoadError(path.string(), what + " is not a regular file");
+}
+
 OccupancyGrid LoadBitmap(const BitmapDef& def) {
   const std::string file = def.image.string();
-  if (!std::filesystem::exists(def.image)) throw LoadError(file, "map image not found");
-  // a FIFO or device would block or never end the read
-  if (!std::filesystem::is_regular_file(def.image)) throw LoadError(file, "map image is not a regular file");
+  RequireRegularFile(def.image, "map image");
   if (!(def.resolution_m > 1e-4 && def.resolution_m <= 100.0))
     throw LoadError(file, "resolution " + std::to_string(def.resolution_m) +
                               " m/pixel is outside (0.0001, 100]");
@@ -64,8 +72,7 @@ OccupancyGrid LoadBitmap(const BitmapDef& def) {
 
 OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path) {
   const std::string file = yaml_path.string();
-  if (!std::filesystem::exists(yaml_path)) throw LoadError(file, "map YAML not found");
-  if (!std::filesystem::is_regular_file(yaml_path)) throw LoadError(file, "map YAML is not a regular file");
+  RequireRegularFile(yaml_path, "map YAML");
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);

@@ -228,9 +228,7 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
 }
 
 WorldDef LoadWorldFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
-    throw LoadError(path.string(), "world file is not a regular file");
+  RequireRegularFile(path, "world file");
   std::ifstream in(path);
   if (!in) throw LoadError(path.string(), "world file not found or not readable");
   std::stringstream text;

@@ -3,6 +3,7 @@
 // simulator needs from it (merged collision rectangles, a clearance field for ray casting).
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -44,6 +45,10 @@ struct BitmapDef {
 /// Largest accepted grid, in cells per side and in total (about 1 GiB of derived data).
 inline constexpr int kMaxGridSide = 65536;
 inline constexpr int64_t kMaxGridCells = int64_t(1) << 28;
+
+/// Throws LoadError naming the file unless it is a regular file ("<what> not found", "<what> is
+/// not a regular file", or the system's reason it cannot be read).
+void RequireRegularFile(const std::filesystem::path& path, const std::string& what);
 
 /// Loads a bitmap (the top row of the image is +y); refuses anything but a regular file.
 /// Throws LoadError naming the file.
