@@ -182,6 +182,24 @@ TEST_F(MapFiles, NonRegularFilesAreRefused) {
   }
 }
 
+TEST_F(MapFiles, OnlyTheDocumentedFormatsReachTheDecoder) {
+  // a PPM header that crashed stb_image's decoder (found by fuzz_map_image)
+  const fs::path ppm = Write("c.ppm", std::string("P6\t3 30003 3000&\0\0\b", 19));
+  try {
+    LoadBitmap({ppm, 0.1});
+    ADD_FAILURE() << "a PPM was decoded";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "not a PNG, PGM or BMP image");
+  }
+  const fs::path deep = Write("d.pgm", "P5\n1 1\n65535\n\xff\xff");
+  try {
+    LoadBitmap({deep, 0.1});
+    ADD_FAILURE() << "a 16-bit PGM was decoded";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(e.problem(), "16-bit images are not supported (8-bit grey or colour)");
+  }
+}
+
 TEST_F(MapFiles, RosOriginMustBeFinite) {
   Pgm("ok.pgm", 1, 1, {255});
   const fs::path yaml = Write("n.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [.nan, 0, 0]\n");

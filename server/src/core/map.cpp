@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <string_view>
 #include <limits>
 #include <set>
 
@@ -37,10 +39,18 @@ OccupancyGrid LoadBitmap(const BitmapDef& def) {
     throw LoadError(file, "thresholds must satisfy 0 <= free_thresh <= occupied_thresh <= 1");
   if (!def.origin_m.allFinite()) throw LoadError(file, "origin is not finite");
 
+  char magic[4] = {};
+  std::ifstream(def.image, std::ios::binary).read(magic, sizeof magic);
   // check the header before decoding so an absurd size fails fast, without the allocation
   int w = 0, h = 0, channels = 0;
   if (!stbi_info(file.c_str(), &w, &h, &channels))
     throw LoadError(file, std::string("not a readable PNG, PGM or BMP image (") + stbi_failure_reason() + ")");
+  // only the documented formats reach the decoder: stb_image's PPM path crashes on some
+  // headers (fuzz_map_image), and its other formats are not part of the world-file contract
+  const bool png = std::string_view(magic, 4) == "\x89PNG", bmp = std::string_view(magic, 2) == "BM";
+  const bool pgm = magic[0] == 'P' && magic[1] == '5';
+  if (!png && !bmp && !pgm) throw LoadError(file, "not a PNG, PGM or BMP image");
+  if (stbi_is_16_bit(file.c_str())) throw LoadError(file, "16-bit images are not supported (8-bit grey or colour)");
   const std::string size = std::to_string(w) + "x" + std::to_string(h);
   if (w <= 0 || h <= 0 || w > kMaxGridSide || h > kMaxGridSide)
     throw LoadError(file, "image size " + size + " is outside the accepted 1.." + std::to_string(kMaxGridSide) +
