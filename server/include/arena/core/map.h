@@ -3,6 +3,7 @@
 // simulator needs from it (merged collision rectangles, a clearance field for ray casting).
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -45,7 +46,12 @@ struct BitmapDef {
 inline constexpr int kMaxGridSide = 65536;
 inline constexpr int64_t kMaxGridCells = int64_t(1) << 28;
 
-/// Loads a bitmap (the top row of the image is +y). Throws LoadError naming the file.
+/// Throws LoadError naming the file unless it is a regular file ("<what> not found", "<what> is
+/// not a regular file", or the system's reason it cannot be read).
+void RequireRegularFile(const std::filesystem::path& path, const std::string& what);
+
+/// Loads a bitmap (the top row of the image is +y); refuses anything but a regular file.
+/// Throws LoadError naming the file.
 OccupancyGrid LoadBitmap(const BitmapDef& def);
 
 /// Loads a ROS map_server / nav2 map YAML (image, resolution, origin, negate,
@@ -53,7 +59,7 @@ OccupancyGrid LoadBitmap(const BitmapDef& def);
 OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path);
 
 /// Builds a grid from text rows ('#' occupied, anything else free), the first row at the
-/// top; for tests and examples.
+/// top; throws LoadError (file "ascii map") when it has no cells or more than the limits.
 OccupancyGrid GridFromAscii(std::string_view rows, double resolution_m, Vec2 origin_m = Vec2::Zero());
 
 /// A block of cells [x0, x1) x [y0, y1).
