@@ -1,11 +1,10 @@
 // arena-demo: the core alone, headless: a world, in-process sonar wanderers, a picture and
 // metrics. (The full demo trial with controller processes is arena-trial.)
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "arena/cli.h"
 #include "arena/core/error.h"
@@ -50,8 +49,11 @@ int main(int argc, char** argv) {
     options.sonar = true;
     options.caption = "arena-demo t=" + std::to_string(int(world.time_s())) + " s";
     arena::SaveScreenshot(world, options, std::filesystem::path(out_dir) / "final.png");
-    nlohmann::json m = {{"world", world_path}, {"seed", seed}, {"robots", world.robot_count()},
-                        {"simulated_s", world.time_s()}, {"wall_s", wall},
+    nlohmann::json m = {{"world", world_path},
+                        {"seed", seed},
+                        {"robots", world.robot_count()},
+                        {"simulated_s", world.time_s()},
+                        {"wall_s", wall},
                         {"real_time_factor", world.time_s() / wall},
                         {"deliveries", world.task().deliveries},
                         {"stalled_robot_ticks", world.task().stalled_robot_ticks},

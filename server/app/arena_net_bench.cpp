@@ -3,12 +3,11 @@
 // lockstep: ticks per second with N trivial controller processes (one robot each);
 // realtime: tick lateness p50/p99 (ms) with many robots, several per connection.
 // The trivial controller is this program started with --client.
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "arena/cli.h"
 #include "arena/client/client.h"
@@ -54,19 +53,26 @@ fs::path WriteWorld(const fs::path& dir, const std::string& map, int n) {
   return yaml;
 }
 
-nlohmann::json Run(const fs::path& self, const fs::path& dir, const fs::path& world, const std::vector<std::string>& mode,
-                   int robots, int connections, const std::string& log_level) {
+nlohmann::json Run(const fs::path& self, const fs::path& dir, const fs::path& world,
+                   const std::vector<std::string>& mode, int robots, int connections, const std::string& log_level) {
   using arena::launch::ChildProcess;
   const fs::path metrics = dir / "metrics.json";
-  std::vector<std::string> args = {(self.parent_path() / "arena-server").string(), "--world", world.string(),
-                                   "--metrics", metrics.string(), "--log-level", log_level,
-                                   "--max-connections", std::to_string(connections + 8)};
+  std::vector<std::string> args = {(self.parent_path() / "arena-server").string(),
+                                   "--world",
+                                   world.string(),
+                                   "--metrics",
+                                   metrics.string(),
+                                   "--log-level",
+                                   log_level,
+                                   "--max-connections",
+                                   std::to_string(connections + 8)};
   args.insert(args.end(), mode.begin(), mode.end());
   ChildProcess server(args, (dir / "server.log").string(), true);
   std::string line;
   char c;
   while (::read(server.stdout_fd(), &c, 1) == 1 && c != '\n') line += c;
-  const std::string address = line.substr(line.find("tcp=") + 4, line.find(' ', line.find("tcp=")) - line.find("tcp=") - 4);
+  const std::string address =
+      line.substr(line.find("tcp=") + 4, line.find(' ', line.find("tcp=")) - line.find("tcp=") - 4);
   std::vector<std::unique_ptr<ChildProcess>> clients;
   for (int i = 0; i < connections; ++i) {
     const int count = robots / connections + (i < robots % connections);
@@ -88,20 +94,21 @@ void Bench(const std::string& map, double seconds, const std::string& log_level)
   std::cout << "scenario,robots,connections,value,unit" << std::endl;
   // lockstep: one process per robot, as the paper runs them
   for (int n : {5, 20}) {
-    const auto m = Run(self, dir, WriteWorld(dir, map, n), {"--mode", "lockstep", "--time-limit", std::to_string(seconds)}, n, n,
-                       log_level);
+    const auto m = Run(self, dir, WriteWorld(dir, map, n),
+                       {"--mode", "lockstep", "--time-limit", std::to_string(seconds)}, n, n, log_level);
     std::cout << "lockstep_ticks_per_s," << n << "," << n << "," << m["ticks"].get<double>() / m["wall_s"].get<double>()
               << ",ticks/s" << std::endl;
   }
   // realtime: 10 s of wall time, robots spread over a few connections
   for (auto [n, conns] : {std::pair{100, 4}, std::pair{1000, 10}}) {
-    const auto m = Run(self, dir, WriteWorld(dir, map, n), {"--mode", "realtime", "--time-limit", "10"}, n, conns, log_level);
+    const auto m =
+        Run(self, dir, WriteWorld(dir, map, n), {"--mode", "realtime", "--time-limit", "10"}, n, conns, log_level);
     std::cout << "realtime_lateness_p50," << n << "," << conns << "," << m["tick_lateness_ms"]["p50"] << ",ms\n"
               << "realtime_lateness_p99," << n << "," << conns << "," << m["tick_lateness_ms"]["p99"] << ",ms\n"
               << "realtime_tick_work_p50," << n << "," << conns << "," << m["tick_work_ms"]["p50"] << ",ms\n"
               << "realtime_tick_work_p99," << n << "," << conns << "," << m["tick_work_ms"]["p99"] << ",ms\n"
-              << "realtime_sensor_dropped," << n << "," << conns << "," << m["sessions"]["sensor_dropped"] << ",messages"
-              << std::endl;
+              << "realtime_sensor_dropped," << n << "," << conns << "," << m["sessions"]["sensor_dropped"]
+              << ",messages" << std::endl;
   }
   fs::remove_all(dir);
 }

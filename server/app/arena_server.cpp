@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--video", video, "write an MJPG video (AVI), one frame per tick");
   app.add_option("--metrics", opt.metrics_path, "write metrics (JSON) at the end");
   app.add_option("--crumbs", opt.crumbs_path, "write the crumbs alive at the end (JSON [[x, y, heading], ...])");
-  app.add_option("--progress-every", opt.progress_every_s, "print a progress line on stdout every this many simulated s");
+  app.add_option("--progress-every", opt.progress_every_s,
+                 "print a progress line on stdout every this many simulated s");
   arena::cli::AddStandardOptions(app, "arena-server", log_level);
   CLI11_PARSE(app, argc, argv);
   arena::cli::StartLogging("arena-server", log_level);

@@ -4,7 +4,6 @@
 // start poses and noise hold unless --robots or --noise-variance override them. Exits
 // non-zero on failure, and never leaves a child process behind: every child runs in its own
 // process group, and a watchdog kills the groups when arena-trial dies, even by SIGKILL.
-#include <nlohmann/json.hpp>
 #include <poll.h>
 #include <unistd.h>
 
@@ -14,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <regex>
 
@@ -86,7 +86,8 @@ double Sum(const json& robots, const char* key) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Run one trial: arena-server plus one controller process per robot."};
-  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial", log_level = "info";
+  std::string world = "maps/easy.yaml", controller = "ant", mode = "lockstep", out_dir = "out/trial",
+              log_level = "info";
   std::optional<int> robots_option;
   std::optional<double> noise_option;
   uint64_t seed = 1;
@@ -96,22 +97,27 @@ int main(int argc, char** argv) {
   std::vector<std::string> customs_text, controller_args;
   app.add_option("--world", world, "world file")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "random, directed or ant")
-      ->check(CLI::IsMember({"random", "directed", "ant"}))->capture_default_str();
+      ->check(CLI::IsMember({"random", "directed", "ant"}))
+      ->capture_default_str();
   app.add_option("--robots", robots_option, "number of robots (default: the world file's robots.count and poses)")
       ->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "seed of the trial (world and controllers)")->capture_default_str();
-  app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  app.add_option("--mode", mode, "lockstep or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
   app.add_option("--noise-variance", noise_option,
                  "localization noise variance, m^2 (paper 6.1; default: the world file's noise)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", out_dir, "output directory")->capture_default_str();
   app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
   app.add_option("--time-limit", time_limit, "simulated seconds at most, goal or not")->capture_default_str();
-  app.add_option("--deadline", deadline, "lockstep: wall seconds a controller may take per tick")->capture_default_str();
+  app.add_option("--deadline", deadline, "lockstep: wall seconds a controller may take per tick")
+      ->capture_default_str();
   app.add_option("--speedup", speedup, "realtime: simulated seconds per wall second")->capture_default_str();
   app.add_option("--start-timeout", start_timeout,
                  "wall seconds the server waits for every robot to be claimed; robots unclaimed then are broken")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--custom", customs_text,
                  "\"K:CMD\": K robots run CMD (/bin/sh -c; {server}, {seed}, {robot}, {index} substituted)");
   app.add_option("--controller-arg", controller_args, "extra argument passed to every arena-controller (repeatable)");
@@ -155,13 +161,33 @@ int main(int argc, char** argv) {
   fs::create_directories(logs);
   fs::remove(out / "metrics.json");
   const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
-  std::vector<std::string> server_args = {
-      (bin / "arena-server").string(), "--world", world, "--seed", std::to_string(seed), "--mode", mode,
-      "--goal-window", std::to_string(window), "--time-limit", std::to_string(time_limit),
-      "--deadline", std::to_string(deadline), "--speedup", std::to_string(speedup),
-      "--metrics", (out / "server_metrics.json").string(), "--screenshot", (out / "final.png").string(),
-      "--crumbs", (out / "crumbs.json").string(), "--progress-every", std::to_string(progress_every),
-      "--start-timeout", std::to_string(start_timeout), "--log-level", log_level};
+  std::vector<std::string> server_args = {(bin / "arena-server").string(),
+                                          "--world",
+                                          world,
+                                          "--seed",
+                                          std::to_string(seed),
+                                          "--mode",
+                                          mode,
+                                          "--goal-window",
+                                          std::to_string(window),
+                                          "--time-limit",
+                                          std::to_string(time_limit),
+                                          "--deadline",
+                                          std::to_string(deadline),
+                                          "--speedup",
+                                          std::to_string(speedup),
+                                          "--metrics",
+                                          (out / "server_metrics.json").string(),
+                                          "--screenshot",
+                                          (out / "final.png").string(),
+                                          "--crumbs",
+                                          (out / "crumbs.json").string(),
+                                          "--progress-every",
+                                          std::to_string(progress_every),
+                                          "--start-timeout",
+                                          std::to_string(start_timeout),
+                                          "--log-level",
+                                          log_level};
   if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
@@ -195,8 +221,8 @@ int main(int argc, char** argv) {
     int index = 0;
     auto launch = [&](std::vector<std::string> args) {
       commands.push_back(args);
-      controllers.push_back(std::make_unique<ChildProcess>(
-          args, (logs / ("controller-" + std::to_string(index) + ".log")).string()));
+      controllers.push_back(
+          std::make_unique<ChildProcess>(args, (logs / ("controller-" + std::to_string(index) + ".log")).string()));
       guard.Add(controllers.back()->pid());
       ++index;
     };
@@ -204,15 +230,23 @@ int main(int argc, char** argv) {
     for (const auto& custom : customs)
       for (int k = 0; k < custom.count && !g_signal; ++k) {
         const std::string cmd = Substitute(custom.command, {{"server", host_port},
-                                                           {"seed", std::to_string(seed * 1000 + index)},
-                                                           {"index", std::to_string(index)},
-                                                           {"robot", std::to_string(index)}});
+                                                            {"seed", std::to_string(seed * 1000 + index)},
+                                                            {"index", std::to_string(index)},
+                                                            {"robot", std::to_string(index)}});
         launch({"/bin/sh", "-c", "exec " + cmd});
       }
     while (index < robots && !g_signal) {
-      std::vector<std::string> args = {(bin / "arena-controller").string(), "--type", controller, "--server",
-                                       host_port, "--robot", std::to_string(index),
-                                       "--seed", std::to_string(seed * 1000 + index), "--name", controller};
+      std::vector<std::string> args = {(bin / "arena-controller").string(),
+                                       "--type",
+                                       controller,
+                                       "--server",
+                                       host_port,
+                                       "--robot",
+                                       std::to_string(index),
+                                       "--seed",
+                                       std::to_string(seed * 1000 + index),
+                                       "--name",
+                                       controller};
       args.insert(args.end(), controller_args.begin(), controller_args.end());
       launch(args);
     }
@@ -229,8 +263,8 @@ int main(int argc, char** argv) {
       }
       for (const auto& line : reader.Read(200))
         if (!quiet && line.rfind("progress ", 0) == 0) {
-          std::cerr << (tty ? "\r" : "") << "[" << team << " seed " << seed << "] "
-                    << line.substr(9) << (tty ? "   " : "\n") << std::flush;
+          std::cerr << (tty ? "\r" : "") << "[" << team << " seed " << seed << "] " << line.substr(9)
+                    << (tty ? "   " : "\n") << std::flush;
         }
       for (size_t i = 0; i < controllers.size(); ++i)
         if (auto st = controllers[i]->Poll(); st && *st != 0 && !reported[i]) {
@@ -307,8 +341,8 @@ int main(int argc, char** argv) {
   }
   fs::rename(out / "metrics.json.tmp", out / "metrics.json");
   if (!quiet)
-    std::cerr << "arena-trial: " << team << " on " << world << " seed " << seed
-              << ": first goal " << (m["time_to_first_goal_s"].is_null() ? std::string("never") : m["time_to_first_goal_s"].dump())
+    std::cerr << "arena-trial: " << team << " on " << world << " seed " << seed << ": first goal "
+              << (m["time_to_first_goal_s"].is_null() ? std::string("never") : m["time_to_first_goal_s"].dump())
               << " s, deliveries " << m["deliveries"] << " in the window, " << m["broken_robots"] << " broken, "
               << m["trial_wall_s"].get<double>() << " s wall -> " << (out / "metrics.json").string() << "\n";
   if (g_signal) return 128 + g_signal;

@@ -102,9 +102,12 @@ GroupGuard::GroupGuard() {
     pid_t pgid = 0;
     for (;;) {
       const ssize_t n = ::read(fds[0], &pgid, sizeof pgid);
-      if (n == ssize_t(sizeof pgid)) groups.push_back(pgid);
-      else if (n < 0 && errno == EINTR) continue;
-      else break;  // the creator has ended: its end of the pipe is closed
+      if (n == ssize_t(sizeof pgid))
+        groups.push_back(pgid);
+      else if (n < 0 && errno == EINTR)
+        continue;
+      else
+        break;  // the creator has ended: its end of the pipe is closed
     }
     for (pid_t g : groups) ::kill(-g, SIGKILL);
     ::_exit(0);

@@ -103,7 +103,6 @@ TEST(Directed, FrustrationLatchesRandomWalkWhenStuck) {
   EXPECT_EQ(c.stats().frustration_ticks, 30) << "3 s of RandomWalk";
 }
 
-
 TEST(Ant, AnnouncesAtMostTheNewestCrumbsOfALongTrip) {
   ControllerParams p;
   p.ant.max_announced = 50;

@@ -90,10 +90,27 @@ TEST_F(MapFiles, PngAndBmpLoad) {
   }
   // 24-bit BMP, 2x1 pixels: white then black (BGR, rows padded to 4 bytes, bottom-up)
   std::string bmp = "BM";
-  auto u32 = [&](uint32_t v) { for (int i = 0; i < 4; ++i) bmp.push_back(char((v >> (8 * i)) & 0xff)); };
-  auto u16 = [&](uint16_t v) { bmp.push_back(char(v & 0xff)); bmp.push_back(char(v >> 8)); };
-  u32(54 + 8); u32(0); u32(54);
-  u32(40); u32(2); u32(1); u16(1); u16(24); u32(0); u32(8); u32(2835); u32(2835); u32(0); u32(0);
+  auto u32 = [&](uint32_t v) {
+    for (int i = 0; i < 4; ++i) bmp.push_back(char((v >> (8 * i)) & 0xff));
+  };
+  auto u16 = [&](uint16_t v) {
+    bmp.push_back(char(v & 0xff));
+    bmp.push_back(char(v >> 8));
+  };
+  u32(54 + 8);
+  u32(0);
+  u32(54);
+  u32(40);
+  u32(2);
+  u32(1);
+  u16(1);
+  u16(24);
+  u32(0);
+  u32(8);
+  u32(2835);
+  u32(2835);
+  u32(0);
+  u32(0);
   bmp += std::string("\xff\xff\xff\x00\x00\x00\x00\x00", 8);
   const OccupancyGrid g = LoadBitmap({Write("b.bmp", bmp), 1.0});
   EXPECT_FALSE(g.Occupied(0, 0));
@@ -146,7 +163,8 @@ TEST_F(MapFiles, SizeErrorsNameTheLimitThatApplies) {
   // within the per-side limit, over the cell limit
   EXPECT_EQ(problem(Write("square.pgm", "P5\n20000 20000\n255\n")),
             "image size 20000x20000 has 400000000 cells, at most 268435456");
-  EXPECT_EQ(problem(Write("long.pgm", "P5\n70000 1\n255\n")), "image size 70000x1 is outside the accepted 1..65536 per side");
+  EXPECT_EQ(problem(Write("long.pgm", "P5\n70000 1\n255\n")),
+            "image size 70000x1 is outside the accepted 1..65536 per side");
 }
 
 TEST_F(MapFiles, NonRegularFilesAreRefused) {

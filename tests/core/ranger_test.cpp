@@ -175,7 +175,6 @@ TEST(Ranger, RobotsAreSeenExactly) {
   EXPECT_NEAR(range[3], 1.7 / std::cos(0.1), 1e-12);
 }
 
-
 TEST(Ranger, FanSweepEqualsBeamByBeamCasting) {
   // the laser's fan sweep must give what tracing each beam gives, walls and grid edge alike
   const OccupancyGrid boulders = GridFromAscii(kBoulders, 0.25, Vec2(-3.0, 1.0));
@@ -230,7 +229,8 @@ TEST(Ranger, FanSweepSeesRobotsAndAnyFanLikeSingleBeams) {
       double robot = 8.0;
       ranger.CastTargets(o, {&dir, 1}, self, {&robot, 1});
       robot_hits += robot < wall;
-      ASSERT_NEAR(fan[k], std::min(wall, robot), 1e-5) << "beam " << k << " of fan " << i % 4 << " from " << o.transpose();
+      ASSERT_NEAR(fan[k], std::min(wall, robot), 1e-5)
+          << "beam " << k << " of fan " << i % 4 << " from " << o.transpose();
     }
   }
   EXPECT_GT(robot_hits, 500) << "the fans must see robots for this test to mean anything";

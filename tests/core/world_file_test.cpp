@@ -84,8 +84,9 @@ TEST(WorldFile, ErrorsNameTheKey) {
   EXPECT_NE(ErrorOf(map + "physics: {substeps: -1}\n").find("physics.substeps"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "noise: {position_variance_m2: -1}\n").find("position_variance_m2"), std::string::npos);
   EXPECT_NE(ErrorOf(map + "robots: {count: 0, sensors: [sonar, radar]}\n").find("radar"), std::string::npos);
-  EXPECT_NE(ErrorOf(map + "zones: [{name: a, min_m: [0, 0], max_m: [9, 9]}]\nrobots: {count: 0}\n").find("outside the map"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(map + "zones: [{name: a, min_m: [0, 0], max_m: [9, 9]}]\nrobots: {count: 0}\n").find("outside the map"),
+      std::string::npos);
   EXPECT_NE(ErrorOf(map + "zones: [{name: a, min_m: [2, 2], max_m: [1, 1]}]\nrobots: {count: 0}\n").find("min_m"),
             std::string::npos);
   EXPECT_NE(ErrorOf(map + "robots: {count: 2, poses: [[1, 1, 0]]}\n").find("does not match"), std::string::npos);
@@ -99,7 +100,8 @@ TEST(WorldFile, ErrorsNameTheKey) {
 
 TEST(WorldFile, NamedZonesMustExist) {
   const std::string map = "map: {ascii: \"......\\n......\\n......\\n\", resolution_m: 1}\n";
-  const std::string zones = "zones: [{name: home, min_m: [0, 0], max_m: [3, 3]}, {name: goal, min_m: [3, 0], max_m: [6, 3]}]\n";
+  const std::string zones =
+      "zones: [{name: home, min_m: [0, 0], max_m: [3, 3]}, {name: goal, min_m: [3, 0], max_m: [6, 3]}]\n";
   EXPECT_EQ(ErrorOf(map + zones + "goal_zone: gaol\nrobots: {count: 1}\n"), "key 'goal_zone': no zone named 'gaol'");
   EXPECT_EQ(ErrorOf(map + zones + "home_zone: hmoe\nrobots: {count: 1}\n"), "key 'home_zone': no zone named 'hmoe'");
   EXPECT_EQ(ErrorOf(map + zones + "robots: {count: 0, start_zone: hmoe}\n"),
@@ -127,15 +129,13 @@ TEST(WorldFile, NonFiniteNumbersNameTheirKey) {
 }
 
 TEST(WorldFile, AKeyThatIsNotANameIsALoadError) {
-  EXPECT_NE(ErrorOf("map: {ascii: \"..\"}\n[1, 2]: 3\n").find("a key that is not a name (line 2)"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf("map: {ascii: \"..\"}\n[1, 2]: 3\n").find("a key that is not a name (line 2)"), std::string::npos);
   EXPECT_NE(ErrorOf("map: {ascii: \"..\", {a: 1}: 2}\n").find("key 'map': a key that is not a name"),
             std::string::npos);
 }
 
 TEST(WorldFile, NonRegularWorldFileIsRefused) {
-  const testing::Fifo fifo(std::filesystem::temp_directory_path() /
-                           ("arena_world_fifo_" + std::to_string(::getpid())));
+  const testing::Fifo fifo(std::filesystem::temp_directory_path() / ("arena_world_fifo_" + std::to_string(::getpid())));
   try {
     LoadWorldFile(fifo.path());
     ADD_FAILURE() << "a FIFO was read as a world file";

@@ -57,9 +57,7 @@ TEST(World, RandomStartPosesAreInsideHomeAndDoNotOverlap) {
   EXPECT_NE(other.robot(5).position_m, world.robot(5).position_m);
 }
 
-TEST(World, TooManyRobotsForTheZoneIsAnError) {
-  EXPECT_THROW(World(Room("count: 200"), 1), LoadError);
-}
+TEST(World, TooManyRobotsForTheZoneIsAnError) { EXPECT_THROW(World(Room("count: 200"), 1), LoadError); }
 
 TEST(World, NoRobotsNeedNoStartZone) {
   // no zone at all, and zones none of which is the start zone
@@ -274,7 +272,6 @@ TEST(World, SameSeedAndDemandsGiveTheSameStateHash) {
   EXPECT_EQ(a, run(4));
   EXPECT_NE(a, run(5));
 }
-
 
 // Why world.cpp redefines b2Timer's three functions (ELF interposition) rather than asking Box2D:
 // - Box2D 2.4.1 has no option for it: b2_timer.cpp reads gettimeofday whenever __linux__ or

@@ -26,8 +26,10 @@ class TrialTest : public ::testing::Test {
 
 TEST_F(TrialTest, AShortTrialWritesMetricsAndAPicture) {
   const fs::path out = dir_.path() / "directed";
-  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--seed", "2", "--window", "20",
-                   "--video"}, out), 0);
+  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--seed", "2", "--window",
+                   "20", "--video"},
+                  out),
+            0);
   const json m = ReadJson(out / "metrics.json");
   EXPECT_EQ(m["controller"], "directed");
   EXPECT_EQ(m["robots"], 3);
@@ -55,7 +57,9 @@ TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
   std::vector<json> runs;
   for (int i = 0; i < 2; ++i) {
     const fs::path out = dir_.path() / ("ant" + std::to_string(i));
-    ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "5", "--window", "30"}, out), 0);
+    ASSERT_EQ(
+        Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "5", "--window", "30"}, out),
+        0);
     runs.push_back(ReadJson(out / "metrics.json"));
   }
   EXPECT_GT(runs[0]["crumb_channel"]["datagrams_heard"].get<int>(), 0) << "crumbs went over UDP";
@@ -65,7 +69,9 @@ TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
     EXPECT_EQ(runs[0][key], runs[1][key]) << key;
   // a different seed is a different run
   const fs::path other = dir_.path() / "ant-other";
-  ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "6", "--window", "30"}, other), 0);
+  ASSERT_EQ(
+      Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "6", "--seed", "6", "--window", "30"}, other),
+      0);
   EXPECT_NE(ReadJson(other / "metrics.json")["state_hash"], runs[0]["state_hash"]);
 }
 
@@ -81,8 +87,9 @@ TEST_F(TrialTest, SameSeedLockstepRunsAgreeOnEveryDeterministicMetric) {
   std::vector<json> runs;
   for (int i = 0; i < 2; ++i) {
     const fs::path out = dir_.path() / ("same-seed-" + std::to_string(i));
-    ASSERT_EQ(Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "5", "--seed", "11", "--window",
-                     "20"}, out), 0);
+    ASSERT_EQ(
+        Trial({"--world", Maps("easy"), "--controller", "ant", "--robots", "5", "--seed", "11", "--window", "20"}, out),
+        0);
     runs.push_back(ReadJson(out / "metrics.json").flatten());
   }
   size_t compared = 0;
@@ -110,7 +117,9 @@ TEST_F(TrialTest, BadArgumentsFailWithAMessage) {
 TEST_F(TrialTest, AFailingControllerMakesTheTrialFailButKeepsTheMetrics) {
   const fs::path out = dir_.path() / "failing";
   EXPECT_NE(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "2", "--window", "5",
-                   "--time-limit", "30", "--custom", "1:/bin/sh -c 'exit 3'"}, out), 0);
+                   "--time-limit", "30", "--custom", "1:/bin/sh -c 'exit 3'"},
+                  out),
+            0);
   const json m = ReadJson(out / "metrics.json");
   EXPECT_EQ(m["controller_failures"], 1);
   EXPECT_EQ(m["robots_claimed"], 1);
@@ -127,10 +136,10 @@ TEST_F(TrialTest, KillingTheLauncherLeavesNoProcessBehind) {
   for (int signo : {SIGKILL, SIGTERM, SIGINT}) {
     const fs::path out = dir_.path() / ("killed-" + std::to_string(signo));
     // realtime, so the trial is still running when the signal comes
-    launch::ChildProcess trial({std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet",
-                                "--world", Maps("easy"), "--controller", "ant", "--robots", "4", "--mode",
-                                "realtime", "--time-limit", "600"},
-                               (dir_.path() / "killed.log").string());
+    launch::ChildProcess trial(
+        {std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet", "--world", Maps("easy"),
+         "--controller", "ant", "--robots", "4", "--mode", "realtime", "--time-limit", "600"},
+        (dir_.path() / "killed.log").string());
     // arena-trial, its watchdog (a fork of it) and the server mention the out directory
     for (int i = 0; i < 100 && ProcessesMentioning(out.string()).size() < 3; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -149,7 +158,8 @@ TEST_F(TrialTest, KillingTheLauncherLeavesNoProcessBehind) {
 
 // the easy map with two robots placed inside the goal zone and a noise of its own
 std::string GoalStartWorld() {
-  return "map:\n  image: " + std::string(ARENA_SOURCE_DIR) + "/maps/easy.png\n  resolution_m: 0.1001\n"
+  return "map:\n  image: " + std::string(ARENA_SOURCE_DIR) +
+         "/maps/easy.png\n  resolution_m: 0.1001\n"
          "zones:\n  - {name: home, min_m: [0.0, 0.0], max_m: [5.0, 5.0]}\n"
          "  - {name: goal, min_m: [28.33, 28.33], max_m: [33.33, 33.33]}\n"
          "robots:\n  poses: [[30.5, 30.5, 0.785], [31.5, 30.0, 0.785]]\n  max_speed_mps: 4.0\n"
@@ -171,7 +181,9 @@ TEST_F(TrialTest, TheWorldFilesCountPosesAndNoiseReachTheTrial) {
   // --robots and --noise-variance override the world file: random poses in the home zone
   const fs::path overridden = dir_.path() / "overridden";
   ASSERT_EQ(Trial({"--world", world.string(), "--controller", "directed", "--window", "5", "--robots", "3",
-                   "--noise-variance", "0"}, overridden), 0);
+                   "--noise-variance", "0"},
+                  overridden),
+            0);
   const json o = ReadJson(overridden / "metrics.json");
   EXPECT_EQ(o["robots"], 3);
   EXPECT_EQ(o["noise"]["position_variance_m2"], 0.0);
@@ -183,7 +195,9 @@ TEST_F(TrialTest, ACustomControllerThatNeverJoinsIsABrokenRobot) {
   // the custom controller exits 0 at once without joining; its robot never moves
   const fs::path out = dir_.path() / "never-joined";
   EXPECT_EQ(Trial({"--world", Maps("easy"), "--controller", "directed", "--robots", "3", "--window", "5",
-                   "--time-limit", "30", "--start-timeout", "2", "--custom", "1:true"}, out), 0);
+                   "--time-limit", "30", "--start-timeout", "2", "--custom", "1:true"},
+                  out),
+            0);
   const json m = ReadJson(out / "metrics.json");
   EXPECT_EQ(m["team"], "directed x2 + custom x1");
   EXPECT_EQ(m["controller"], "directed");
@@ -207,10 +221,10 @@ TEST_F(TrialTest, KillingTheLauncherEndsWhatACustomCommandStarted) {
                              "/arena-controller --type directed --server {server} --robot {robot}";
   for (int signo : {SIGKILL, SIGTERM}) {
     const fs::path out = dir_.path() / ("custom-killed-" + std::to_string(signo));
-    launch::ChildProcess trial({std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet",
-                                "--world", Maps("easy"), "--controller", "directed", "--robots", "2", "--mode",
-                                "realtime", "--time-limit", "600", "--custom", custom},
-                               (dir_.path() / "custom-killed.log").string());
+    launch::ChildProcess trial(
+        {std::string(ARENA_BIN_DIR) + "/arena-trial", "--out", out.string(), "--quiet", "--world", Maps("easy"),
+         "--controller", "directed", "--robots", "2", "--mode", "realtime", "--time-limit", "600", "--custom", custom},
+        (dir_.path() / "custom-killed.log").string());
     for (int i = 0; i < 100 && ProcessesMentioning(helper).empty(); ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));

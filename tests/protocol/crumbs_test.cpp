@@ -1,15 +1,15 @@
 // The crumb channel's datagrams: chunking, encoding, and decoding of received bytes.
 #include "arena/protocol/crumbs.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 namespace arena::protocol {
 namespace {
@@ -59,9 +59,7 @@ void ExpectValidChunking(const std::vector<Crumb>& crumbs, const std::vector<Cru
   EXPECT_EQ(joined, crumbs);
 }
 
-TEST(ChunkCrumbs, EmptyListGivesNoDatagrams) {
-  EXPECT_TRUE(ChunkCrumbs("r", 1, 0, {}).empty());
-}
+TEST(ChunkCrumbs, EmptyListGivesNoDatagrams) { EXPECT_TRUE(ChunkCrumbs("r", 1, 0, {}).empty()); }
 
 TEST(ChunkCrumbs, ShortListGivesOneDatagram) {
   const auto crumbs = Trail(3);
@@ -75,8 +73,8 @@ TEST(ChunkCrumbs, ShortListGivesOneDatagram) {
 
 TEST(ChunkCrumbs, AnyLengthSplitsWithinTheLimit) {
   std::mt19937_64 rng(3);
-  for (const std::size_t max_bytes : {std::size_t{220}, std::size_t{400}, std::size_t{700}, kMaxDatagramBytes,
-                                      std::size_t{8192}}) {
+  for (const std::size_t max_bytes :
+       {std::size_t{220}, std::size_t{400}, std::size_t{700}, kMaxDatagramBytes, std::size_t{8192}}) {
     for (const std::size_t n : {1u, 2u, 5u, 11u, 12u, 13u, 50u, 99u, 100u, 101u, 500u, 2000u}) {
       const auto trail = Trail(n, 1000.0);
       ExpectValidChunking(trail, ChunkCrumbs("run-x", 9, 5, trail, max_bytes), 5, max_bytes, "run-x", 9);
@@ -181,8 +179,8 @@ TEST(DecodeDatagram, TypedErrors) {
     std::string message;
   };
   const std::vector<Case> cases = {
-      {"{\"type\":\"crumbs\",\"v\":1" + ok_tail.substr(0, ok_tail.size() - 2) + ",[1,2,3,4]" +
-           std::string(1400, ' ') + "]}",
+      {"{\"type\":\"crumbs\",\"v\":1" + ok_tail.substr(0, ok_tail.size() - 2) + ",[1,2,3,4]" + std::string(1400, ' ') +
+           "]}",
        ErrorCode::kLineTooLong, "datagram: 1"},
       {"{\"type\":\"crumbs\"", ErrorCode::kMalformedJson, "datagram: malformed JSON"},
       {"\xff\xfe", ErrorCode::kMalformedJson, "datagram: malformed JSON"},
@@ -192,11 +190,13 @@ TEST(DecodeDatagram, TypedErrors) {
       {"{\"type\":\"crumbs\",\"v\":2" + ok_tail, ErrorCode::kVersionMismatch, "datagram.v: datagram version 2"},
       {"{\"type\":\"crumbs\"" + ok_tail, ErrorCode::kMissingField, "datagram.v: missing field"},
       {"{\"type\":\"crumbs\",\"v\":\"1\"" + ok_tail, ErrorCode::kBadField, "datagram.v: expected an integer"},
-      {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3,1e400]]}",
+      {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3,"
+       "1e400]]}",
        ErrorCode::kBadField, "datagram.crumbs[0][3]: number is not finite"},
       {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3]]}",
        ErrorCode::kBadField, "datagram.crumbs[0]: expected 4 numbers"},
-      {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3,null]]}",
+      {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3,"
+       "null]]}",
        ErrorCode::kBadField, "datagram.crumbs[0][3]: expected a number, got null"},
       {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":{}}",
        ErrorCode::kBadField, "datagram.crumbs: expected an array"},
@@ -206,7 +206,8 @@ TEST(DecodeDatagram, TypedErrors) {
        ErrorCode::kBadField, "datagram.parts: must be >= 1"},
       {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":-1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[]}",
        ErrorCode::kBadField, "datagram.sender: must be >= 0"},
-      {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":4294967296,\"part\":0,\"parts\":1,\"crumbs\":[]}",
+      {"{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\",\"sender\":1,\"seq\":4294967296,\"part\":0,\"parts\":1,\"crumbs\":[]"
+       "}",
        ErrorCode::kBadField, "datagram.seq: must be <= 4294967295"},
       {"{\"type\":\"crumbs\",\"v\":1,\"run\":7,\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[]}",
        ErrorCode::kBadField, "datagram.run: expected a string, got number"},

@@ -1,11 +1,11 @@
 // LineFramer: a TCP byte stream in, lines and over-long-line events out, in stream order.
 #include "arena/protocol/framer.h"
 
+#include <gtest/gtest.h>
+
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace arena::protocol {
 namespace {

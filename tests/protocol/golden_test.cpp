@@ -1,12 +1,12 @@
 // The shared golden examples (protocol/examples/cases.json): the same vectors the Python client's tests read.
+#include <gtest/gtest.h>
+
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "arena/protocol/codec.h"
 #include "arena/protocol/crumbs.h"
@@ -62,7 +62,7 @@ struct Outcome {
   DecodeError error;
   std::string reencoded;  // the canonical encoding of the decoded message
   bool reencoded_decodes_equal = false;
-  std::string type;       // message type of a successful decode
+  std::string type;  // message type of a successful decode
 };
 
 Outcome DecodeCase(const std::string& direction, const std::string& line) {
@@ -142,9 +142,9 @@ TEST(Golden, EveryCase) {
   }
 
   // the manifest covers every message type valid, and every code a decoder can return
-  for (const char* t : {"server:hello", "server:welcome", "server:sensor", "server:error", "server:datagrams",
-                        "server:end", "client:join", "client:demand", "client:fetch", "client:report", "client:bye",
-                        "datagram:crumbs"}) {
+  for (const char* t :
+       {"server:hello", "server:welcome", "server:sensor", "server:error", "server:datagrams", "server:end",
+        "client:join", "client:demand", "client:fetch", "client:report", "client:bye", "datagram:crumbs"}) {
     EXPECT_TRUE(valid_types.count(t)) << "no valid case for " << t;
   }
   for (const char* e : {"client:malformed_json", "client:unknown_type", "client:missing_field", "client:bad_field",

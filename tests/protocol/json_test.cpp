@@ -1,13 +1,13 @@
 // The internal JSON layer: the parser (nlohmann's, with the protocol's rules) against plain nlohmann, and the writer.
 #include "json.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace arena::protocol::detail {
 namespace {
@@ -25,11 +25,23 @@ Json MustParse(std::string_view text) {
 }
 
 TEST(JsonParse, AcceptsWhatNlohmannAccepts) {
-  const char* kValid[] = {
-      "{}", "[]", " {\"a\" : [1, 2.5, -3e2, true, false, null, \"x\"]} ", "0", "-0", "1E+2", "1e-2",
-      "\"\\u00e9\\ud83d\\ude00\\n\\t\\\\\\\"\\/\\b\\f\\r\"", "[[[[]]]]", "{\"a\":{\"b\":{}}}",
-      "\"\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80\"", "18446744073709551615", "-9223372036854775808",
-      "123456789012345678901234567890", "1.7976931348623157e308", "5e-324", "\t\r\n[1]\n"};
+  const char* kValid[] = {"{}",
+                          "[]",
+                          " {\"a\" : [1, 2.5, -3e2, true, false, null, \"x\"]} ",
+                          "0",
+                          "-0",
+                          "1E+2",
+                          "1e-2",
+                          "\"\\u00e9\\ud83d\\ude00\\n\\t\\\\\\\"\\/\\b\\f\\r\"",
+                          "[[[[]]]]",
+                          "{\"a\":{\"b\":{}}}",
+                          "\"\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80\"",
+                          "18446744073709551615",
+                          "-9223372036854775808",
+                          "123456789012345678901234567890",
+                          "1.7976931348623157e308",
+                          "5e-324",
+                          "\t\r\n[1]\n"};
   for (const char* text : kValid) {
     const Json ours = MustParse(text);
     const Json theirs = Json::parse(text);
@@ -38,12 +50,41 @@ TEST(JsonParse, AcceptsWhatNlohmannAccepts) {
 }
 
 TEST(JsonParse, RejectsWhatNlohmannRejects) {
-  const char* kInvalid[] = {
-      "",          " ",          "{",          "}",          "[1,]",        "{\"a\":1,}",     "{\"a\" 1}",
-      "{a:1}",     "[01]",       "[1.]",       "[.5]",       "[-]",         "[1e]",           "[+1]",
-      "nul",       "tru",        "[NaN]",      "[Infinity]", "'x'",         "\"abc",          "\"\\x\"",
-      "\"\\u12\"", "\"\\ud800\"", "\"\\udc00\"", "\"\x01\"",   "\"\xff\"",    "\"\xc0\xaf\"",   "\"\xed\xa0\x80\"",
-      "\"\xf4\x90\x80\x80\"", "[1] [2]", "{} x",  "[1 2]",      "{\"a\":1 \"b\":2}", "//c\n{}",  "\"\xe2\x82\""};
+  const char* kInvalid[] = {"",
+                            " ",
+                            "{",
+                            "}",
+                            "[1,]",
+                            "{\"a\":1,}",
+                            "{\"a\" 1}",
+                            "{a:1}",
+                            "[01]",
+                            "[1.]",
+                            "[.5]",
+                            "[-]",
+                            "[1e]",
+                            "[+1]",
+                            "nul",
+                            "tru",
+                            "[NaN]",
+                            "[Infinity]",
+                            "'x'",
+                            "\"abc",
+                            "\"\\x\"",
+                            "\"\\u12\"",
+                            "\"\\ud800\"",
+                            "\"\\udc00\"",
+                            "\"\x01\"",
+                            "\"\xff\"",
+                            "\"\xc0\xaf\"",
+                            "\"\xed\xa0\x80\"",
+                            "\"\xf4\x90\x80\x80\"",
+                            "[1] [2]",
+                            "{} x",
+                            "[1 2]",
+                            "{\"a\":1 \"b\":2}",
+                            "//c\n{}",
+                            "\"\xe2\x82\""};
   for (const char* text : kInvalid) {
     EXPECT_FALSE(Parses(text)) << text;
     EXPECT_FALSE(Json::accept(text)) << "oracle disagrees on " << text;
@@ -107,9 +148,7 @@ TEST(JsonParse, ErrorsSayWhere) {
   EXPECT_FALSE(error->what.empty());
 }
 
-TEST(JsonParse, RepeatedKeysLastWins) {
-  EXPECT_EQ(MustParse("{\"a\":1,\"a\":2}")["a"], 2);
-}
+TEST(JsonParse, RepeatedKeysLastWins) { EXPECT_EQ(MustParse("{\"a\":1,\"a\":2}")["a"], 2); }
 
 TEST(JsonParse, RandomBytesNeverCrashAndAgreeWithOracle) {
   std::mt19937 rng(1234);
@@ -152,8 +191,18 @@ TEST(JsonParse, NumbersAgreeWithOracleBitForBit) {
 }
 
 TEST(JsonWrite, DoublesRoundTripExactly) {
-  const double kValues[] = {0.1, -0.0, 0.0, 1.0, -1.5, 1e21, 1e-7, 3.141592653589793, 5e-324,
-                            std::numeric_limits<double>::max(), 123456789012345680000.0, 0.30000000000000004};
+  const double kValues[] = {0.1,
+                            -0.0,
+                            0.0,
+                            1.0,
+                            -1.5,
+                            1e21,
+                            1e-7,
+                            3.141592653589793,
+                            5e-324,
+                            std::numeric_limits<double>::max(),
+                            123456789012345680000.0,
+                            0.30000000000000004};
   for (const double d : kValues) {
     std::string s;
     AppendDouble(s, d);

@@ -29,7 +29,8 @@ zones:
   - {name: home, min_m: [0, 0], max_m: [2, 2]}
 robots:
   poses: [[5.0, 2.5, 0.0]]
-)", ".");
+)",
+                    ".");
 }
 
 TEST(PngCanvas, ScreenshotShowsMapZonesRobotsAndCrumbs) {

@@ -1,7 +1,6 @@
 #pragma once
 // Real arena-server and arena-trial processes for the integration tests, started on port 0.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <poll.h>
 #include <unistd.h>
 
@@ -9,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
 #include <thread>
@@ -42,7 +42,8 @@ class ScratchDir {
 };
 
 /// A 20 m x 10 m walled room, home left, goal right, robots at fixed poses facing +x.
-inline std::string RoomWorld(int robots, const std::string& sensors = "[position, compass, odometry, sonar, regions, landmarks]") {
+inline std::string RoomWorld(int robots,
+                             const std::string& sensors = "[position, compass, odometry, sonar, regions, landmarks]") {
   std::string poses;
   for (int i = 0; i < robots; ++i)
     poses += "[" + std::to_string(2.0 + 1.5 * (i % 10)) + ", " + std::to_string(2.0 + 1.5 * (i / 10)) + ", 0.0], ";
@@ -53,14 +54,16 @@ inline std::string RoomWorld(int robots, const std::string& sensors = "[position
          "    ####################\n"
          "  resolution_m: 1.0\n"
          "zones:\n  - {name: home, min_m: [1, 1], max_m: [4, 9]}\n  - {name: goal, min_m: [16, 1], max_m: [19, 9]}\n"
-         "robots:\n  poses: [" + poses.substr(0, poses.size() - 2) + "]\n  sensors: " + sensors + "\n";
+         "robots:\n  poses: [" +
+         poses.substr(0, poses.size() - 2) + "]\n  sensors: " + sensors + "\n";
 }
 
 /// arena-server on 127.0.0.1 port 0; parses its first line.
 class ServerProcess {
  public:
   ServerProcess(const fs::path& world, std::vector<std::string> args, const fs::path& log) {
-    std::vector<std::string> argv = {std::string(ARENA_BIN_DIR) + "/arena-server", "--world", world.string(), "--port", "0"};
+    std::vector<std::string> argv = {std::string(ARENA_BIN_DIR) + "/arena-server", "--world", world.string(), "--port",
+                                     "0"};
     argv.insert(argv.end(), args.begin(), args.end());
     process_ = std::make_unique<launch::ChildProcess>(argv, log.string(), true);
     std::string line;
@@ -115,7 +118,8 @@ inline std::vector<int> ProcessesMentioning(const std::string& needle) {
     std::string stat_line;
     std::getline(stat, stat_line);
     const bool zombie = stat_line.find(") Z ") != std::string::npos;
-    if (!zombie && cmdline.find(needle) != std::string::npos && std::stoi(name) != ::getpid()) pids.push_back(std::stoi(name));
+    if (!zombie && cmdline.find(needle) != std::string::npos && std::stoi(name) != ::getpid())
+      pids.push_back(std::stoi(name));
   }
   return pids;
 }

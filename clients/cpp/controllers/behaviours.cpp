@@ -20,8 +20,7 @@ Command RandomWalk::Step(const Percept& s) {
   if (FrontRange(s) < p_.obstacle_near_m && !target_) target_ = rng_.Uniform(-std::numbers::pi, std::numbers::pi);
   if (target_) {
     const double error = Wrap(*target_ - s.heading_rad);
-    if (std::abs(error) > p_.heading_tolerance_rad)
-      return {0.0, std::copysign(p_.max_turn_radps, error)};
+    if (std::abs(error) > p_.heading_tolerance_rad) return {0.0, std::copysign(p_.max_turn_radps, error)};
     target_.reset();
   }
   return {p_.cruise_speed_mps, 0.0};

@@ -22,22 +22,22 @@ double Wrap(double a);
 /// What the behaviours read: the parts of a sensor message they use.
 struct Percept {
   double time_s = 0.0;
-  double heading_rad = 0.0;                 ///< compass
-  double speed_mps = 0.0;                   ///< measured forward speed
+  double heading_rad = 0.0;                             ///< compass
+  double speed_mps = 0.0;                               ///< measured forward speed
   std::array<double, protocol::kSonarBeams> sonar_m{};  ///< at protocol::kSonarAnglesDeg
 };
 
 struct MotionParams {
-  double cruise_speed_mps = 4.0;     ///< forward speed when the way is clear
-  double max_turn_radps = 5.0;       ///< fastest turn the behaviours ask for
+  double cruise_speed_mps = 4.0;        ///< forward speed when the way is clear
+  double max_turn_radps = 5.0;          ///< fastest turn the behaviours ask for
   double heading_tolerance_rad = 0.25;  ///< FollowHeading: turn in place above this error
-  double heading_gain = 3.0;         ///< FollowHeading: turn rate per radian of error
-  double obstacle_near_m = 1.0;      ///< RandomWalk: an obstacle this close in front is "nearby"
-  double avoid_range_m = 1.5;        ///< SteerToAvoid: obstacles within this on a side steer away
-  double side_range_m = 0.7;         ///< SteerToAvoid: the +-90 deg beams' range for "to the side"
-  double stop_range_m = 0.8;         ///< SteerToAvoid: stop for an obstacle this close in front
-  double avoid_turn_radps = 2.5;     ///< SteerToAvoid: turn rate away from an obstacle
-  double avoid_speed_fraction = 0.5;  ///< SteerToAvoid: steer at this fraction of cruise speed
+  double heading_gain = 3.0;            ///< FollowHeading: turn rate per radian of error
+  double obstacle_near_m = 1.0;         ///< RandomWalk: an obstacle this close in front is "nearby"
+  double avoid_range_m = 1.5;           ///< SteerToAvoid: obstacles within this on a side steer away
+  double side_range_m = 0.7;            ///< SteerToAvoid: the +-90 deg beams' range for "to the side"
+  double stop_range_m = 0.8;            ///< SteerToAvoid: stop for an obstacle this close in front
+  double avoid_turn_radps = 2.5;        ///< SteerToAvoid: turn rate away from an obstacle
+  double avoid_speed_fraction = 0.5;    ///< SteerToAvoid: steer at this fraction of cruise speed
 };
 
 /// RandomWalk: if there is an obstacle nearby, turn (in place) to a random heading;

@@ -27,8 +27,10 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
   percept.time_s = s.time_s;
   percept.heading_rad = s.heading_rad.value_or(0.0);
   percept.speed_mps = s.speed_mps.value_or(0.0);
-  if (s.sonar_m) percept.sonar_m = *s.sonar_m;
-  else percept.sonar_m.fill(protocol::kSonarMaxRange_m);
+  if (s.sonar_m)
+    percept.sonar_m = *s.sonar_m;
+  else
+    percept.sonar_m.fill(protocol::kSonarMaxRange_m);
   ++stats_.ticks;
 
   if (kind_ == Kind::kAnt) {
@@ -80,8 +82,10 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
     if (!walking_) random_walk_.Reset();
     out.command = random_walk_.Step(percept);
     ++stats_.random_walk_ticks;
-    if (frustrated) ++stats_.frustration_ticks;
-    else if (kind_ == Kind::kAnt) ++stats_.no_crumb_ticks;
+    if (frustrated)
+      ++stats_.frustration_ticks;
+    else if (kind_ == Kind::kAnt)
+      ++stats_.no_crumb_ticks;
   } else {
     out.command = avoid_.Apply(percept, follow_.Step(percept, *desired));
   }

@@ -43,8 +43,8 @@ struct ControllerStats {
   int64_t frustration_ticks = 0;  ///< ... because Frustration latched it
   int64_t no_crumb_ticks = 0;     ///< ... because no crumb was near (Ant)
   int64_t crumbs_dropped = 0;
-  int64_t announcements = 0;      ///< private lists broadcast
-  int64_t crumbs_announced = 0;   ///< crumbs in them
+  int64_t announcements = 0;     ///< private lists broadcast
+  int64_t crumbs_announced = 0;  ///< crumbs in them
   int64_t crumbs_received = 0;
 };
 

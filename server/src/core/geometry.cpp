@@ -8,8 +8,7 @@ bool SquaresOverlap(const Vec2& ca, double angle_a, const Vec2& cb, double angle
   if (dist2 > 8.0 * half_side * half_side) return false;  // beyond the sum of circumradii
   if (dist2 < 4.0 * half_side * half_side) return true;   // within the sum of inradii
   // separating axis test over the four face normals
-  const Vec2 axes[4] = {Heading(angle_a), Heading(angle_a + M_PI / 2), Heading(angle_b),
-                        Heading(angle_b + M_PI / 2)};
+  const Vec2 axes[4] = {Heading(angle_a), Heading(angle_a + M_PI / 2), Heading(angle_b), Heading(angle_b + M_PI / 2)};
   const Vec2 ua = axes[0], va = axes[1], ub = axes[2], vb = axes[3];
   for (const Vec2& n : axes) {
     const double ra = half_side * (std::abs(ua.dot(n)) + std::abs(va.dot(n)));

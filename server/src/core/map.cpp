@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <string_view>
 #include <limits>
 #include <set>
+#include <string_view>
 
 #include "arena/core/error.h"
 
@@ -33,8 +33,7 @@ OccupancyGrid LoadBitmap(const BitmapDef& def) {
   const std::string file = def.image.string();
   RequireRegularFile(def.image, "map image");
   if (!(def.resolution_m > 1e-4 && def.resolution_m <= 100.0))
-    throw LoadError(file, "resolution " + std::to_string(def.resolution_m) +
-                              " m/pixel is outside (0.0001, 100]");
+    throw LoadError(file, "resolution " + std::to_string(def.resolution_m) + " m/pixel is outside (0.0001, 100]");
   if (!(def.free_thresh >= 0 && def.occupied_thresh <= 1 && def.free_thresh <= def.occupied_thresh))
     throw LoadError(file, "thresholds must satisfy 0 <= free_thresh <= occupied_thresh <= 1");
   if (!def.origin_m.allFinite()) throw LoadError(file, "origin is not finite");
@@ -53,8 +52,8 @@ OccupancyGrid LoadBitmap(const BitmapDef& def) {
   if (stbi_is_16_bit(file.c_str())) throw LoadError(file, "16-bit images are not supported (8-bit grey or colour)");
   const std::string size = std::to_string(w) + "x" + std::to_string(h);
   if (w <= 0 || h <= 0 || w > kMaxGridSide || h > kMaxGridSide)
-    throw LoadError(file, "image size " + size + " is outside the accepted 1.." + std::to_string(kMaxGridSide) +
-                              " per side");
+    throw LoadError(file,
+                    "image size " + size + " is outside the accepted 1.." + std::to_string(kMaxGridSide) + " per side");
   if (int64_t(w) * h > kMaxGridCells)
     throw LoadError(file, "image size " + size + " has " + std::to_string(int64_t(w) * h) + " cells, at most " +
                               std::to_string(kMaxGridCells));
@@ -90,7 +89,7 @@ OccupancyGrid LoadRosMap(const std::filesystem::path& yaml_path) {
     throw LoadError(file, std::string("invalid YAML: ") + e.what());
   }
   if (!root.IsMap()) throw LoadError(file, "expected a mapping of map_server keys");
-  static const std::set<std::string> kKeys = {"image", "resolution", "origin", "negate",
+  static const std::set<std::string> kKeys = {"image",           "resolution",  "origin", "negate",
                                               "occupied_thresh", "free_thresh", "mode"};
   for (const auto& kv : root) {
     const std::string line = " (line " + std::to_string(kv.first.Mark().line + 1) + ")";
@@ -141,8 +140,8 @@ OccupancyGrid GridFromAscii(std::string_view rows, double resolution_m, Vec2 ori
   for (auto line : lines) width = std::max(width, line.size());
   if (lines.empty() || width == 0) throw LoadError("ascii map", "no cells");
   if (width > size_t(kMaxGridSide) || lines.size() > size_t(kMaxGridSide))
-    throw LoadError("ascii map", std::to_string(width) + "x" + std::to_string(lines.size()) +
-                                     " cells, at most " + std::to_string(kMaxGridSide) + " per side");
+    throw LoadError("ascii map", std::to_string(width) + "x" + std::to_string(lines.size()) + " cells, at most " +
+                                     std::to_string(kMaxGridSide) + " per side");
   if (int64_t(width) * int64_t(lines.size()) > kMaxGridCells)
     throw LoadError("ascii map", std::to_string(width) + "x" + std::to_string(lines.size()) + " cells, at most " +
                                      std::to_string(kMaxGridCells) + " in all");
@@ -199,9 +198,7 @@ void Edt1d(const float* f, int n, float* d, int* v, float* z) {
   z[0] = -std::numeric_limits<float>::infinity();
   z[1] = std::numeric_limits<float>::infinity();
   for (int q = 1; q < n; ++q) {
-    auto intersect = [&](int r) {
-      return ((f[q] + float(q) * q) - (f[r] + float(r) * r)) / (2.0f * float(q - r));
-    };
+    auto intersect = [&](int r) { return ((f[q] + float(q) * q) - (f[r] + float(r) * r)) / (2.0f * float(q - r)); };
     float s = intersect(v[k]);
     while (s <= z[k]) s = intersect(v[--k]);  // z[0] = -inf ends the loop (values are finite)
     ++k;
@@ -250,8 +247,7 @@ std::vector<uint8_t> ClearanceField(const OccupancyGrid& grid) {
   std::vector<uint8_t> out(size_t(grid.width) * grid.height);
   for (int y = 0; y < grid.height; ++y)
     for (int x = 0; x < grid.width; ++x)
-      out[size_t(y) * grid.width + x] =
-          uint8_t(std::min(255.0f, std::floor(std::sqrt(sq[size_t(y + 1) * w + x + 1]))));
+      out[size_t(y) * grid.width + x] = uint8_t(std::min(255.0f, std::floor(std::sqrt(sq[size_t(y + 1) * w + x + 1]))));
   return out;
 }
 

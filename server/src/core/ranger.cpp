@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <numbers>
 #include <new>
+#include <numbers>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -165,8 +165,8 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
   }
 }
 
-void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count,
-                     double max_m, float* out, std::span<const int> targets) const {
+void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,
+                     float* out, std::span<const int> targets) const {
   std::fill(out, out + count, float(max_m));
   if (grid_.OccupiedAt(origin)) {
     std::fill(out, out + count, 0.0f);
@@ -285,8 +285,8 @@ void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, d
     for (int b = lo; b <= hi; ++b) {
       if (out[b] <= d - bound) continue;
       const Vec2 dir(beams[b][0], beams[b][1]);
-      out[b] = float(std::min<double>(out[b], RayHitsSquare(origin, dir, target.center_m, target.cos_a, target.sin_a,
-                                                             half_side_m_)));
+      out[b] = float(std::min<double>(
+          out[b], RayHitsSquare(origin, dir, target.center_m, target.cos_a, target.sin_a, half_side_m_)));
     }
   }
 }

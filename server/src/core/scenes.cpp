@@ -20,8 +20,7 @@ WorldDef ScaledWorld(const OccupancyGrid& base, int robots, int base_robots, uin
   g.height = std::max(1, int(std::lround(base.height * scale)));
   g.cells.resize(size_t(g.width) * g.height);
   for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x)
-      g.cells[size_t(y) * g.width + x] = base.Occupied(x % base.width, y % base.height);
+    for (int x = 0; x < g.width; ++x) g.cells[size_t(y) * g.width + x] = base.Occupied(x % base.width, y % base.height);
   const double zone = std::min(5.0, 0.25 * std::min(g.width_m(), g.height_m()));
   def.zones.push_back({"home", {Vec2(0, 0), Vec2(zone, zone)}});
   def.zones.push_back({"goal", {Vec2(g.width_m() - zone, g.height_m() - zone), Vec2(g.width_m(), g.height_m())}});

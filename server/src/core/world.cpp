@@ -146,8 +146,8 @@ void World::PlaceRobots(Rng& rng) {
     }
     if (!placed)
       throw LoadError(def_.source, "cannot place " + std::to_string(rd.count) + " robots of " +
-                                       std::to_string(rd.footprint_m) + " m without overlap in zone '" +
-                                       rd.start_zone + "' (placed " + std::to_string(i) + ")");
+                                       std::to_string(rd.footprint_m) + " m without overlap in zone '" + rd.start_zone +
+                                       "' (placed " + std::to_string(i) + ")");
   }
 }
 
@@ -177,7 +177,8 @@ void World::BuildPhysics() {
   // tree comes out poor (4x the node perimeter) and every query costs more; in Z-order
   // it is near what a bulk build gives (bench/README.md)
   std::vector<CellRect> rects = MergeOccupiedCells(g);
-  std::ranges::sort(rects, {}, [](const CellRect& r) { return MortonKey(uint32_t(r.x0 + r.x1), uint32_t(r.y0 + r.y1)); });
+  std::ranges::sort(rects, {},
+                    [](const CellRect& r) { return MortonKey(uint32_t(r.x0 + r.x1), uint32_t(r.y0 + r.y1)); });
   for (const CellRect& r : rects)
     add_box(g.origin_m + g.resolution_m * Vec2(r.x0, r.y0), g.origin_m + g.resolution_m * Vec2(r.x1, r.y1));
   const Rect b = g.Bounds();

@@ -29,8 +29,7 @@ namespace {
 // reads one YAML mapping, rejecting keys it does not know and naming the path in errors
 class Section {
  public:
-  Section(const YAML::Node& node, std::string path, const std::string& source,
-          std::set<std::string> keys)
+  Section(const YAML::Node& node, std::string path, const std::string& source, std::set<std::string> keys)
       : node_(node), path_(std::move(path)), source_(source) {
     if (!node_.IsMap()) Fail("expected a mapping");
     for (const auto& kv : node_) {
@@ -56,16 +55,16 @@ class Section {
     try {
       return n.as<T>();
     } catch (const YAML::Exception&) {
-      throw LoadError(source_, "key '" + where + "' (line " + std::to_string(n.Mark().line + 1) +
-                                   "): expected " + TypeName<T>());
+      throw LoadError(
+          source_, "key '" + where + "' (line " + std::to_string(n.Mark().line + 1) + "): expected " + TypeName<T>());
     }
   }
 
   double Number(const char* key, double fallback, double lo, double hi) const {
     const double v = Get<double>(key, fallback);
     if (!(v >= lo && v <= hi))
-      throw LoadError(source_, "key '" + Join(key) + "': " + std::to_string(v) + " is outside [" +
-                                   std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      throw LoadError(source_, "key '" + Join(key) + "': " + std::to_string(v) + " is outside [" + std::to_string(lo) +
+                                   ", " + std::to_string(hi) + "]");
     return v;
   }
 
@@ -139,8 +138,7 @@ SensorSet ParseSensors(const YAML::Node& n, const Section& parent) {
 
 }  // namespace
 
-WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& base_dir,
-                    const std::string& source) {
+WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& base_dir, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -151,9 +149,9 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
   def.source = source;
   const Section top(root, "", source, {"map", "zones", "home_zone", "goal_zone", "robots", "noise", "physics"});
   if (!top.Has("map")) top.Fail("missing key 'map'");
-  def.grid = ParseMap(Section(top.Node("map"), "map", source,
-                              {"image", "ros", "ascii", "resolution_m", "origin_m", "negate"}),
-                      base_dir, source);
+  def.grid =
+      ParseMap(Section(top.Node("map"), "map", source, {"image", "ros", "ascii", "resolution_m", "origin_m", "negate"}),
+               base_dir, source);
 
   if (top.Has("zones")) {
     const YAML::Node zones = top.Node("zones");
@@ -178,8 +176,7 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
 
   if (top.Has("robots")) {
     const Section r(top.Node("robots"), "robots", source,
-                    {"count", "start_zone", "poses", "footprint_m", "max_speed_mps",
-                     "max_turn_rate_radps", "sensors"});
+                    {"count", "start_zone", "poses", "footprint_m", "max_speed_mps", "max_turn_rate_radps", "sensors"});
     RobotsDef& rd = def.robots;
     if (r.Has("poses")) {
       const YAML::Node poses = r.Node("poses");
@@ -233,8 +230,8 @@ WorldDef LoadWorldFile(const std::filesystem::path& path) {
 void ValidateWorld(const WorldDef& def) {
   const std::string& src = def.source;
   if (def.zones.size() > size_t(kMaxZones))
-    throw LoadError(src, "key 'zones': " + std::to_string(def.zones.size()) + " zones, at most " +
-                             std::to_string(kMaxZones));
+    throw LoadError(
+        src, "key 'zones': " + std::to_string(def.zones.size()) + " zones, at most " + std::to_string(kMaxZones));
   if (def.grid.width <= 0 || def.grid.height <= 0) throw LoadError(src, "key 'map': the map has no cells");
   const Rect bounds = def.grid.Bounds();
   for (size_t i = 0; i < def.zones.size(); ++i) {
@@ -250,8 +247,8 @@ void ValidateWorld(const WorldDef& def) {
   }
   const RobotsDef& r = def.robots;
   if (r.count < 0 || r.count > kMaxRobots)
-    throw LoadError(src, "key 'robots.count': " + std::to_string(r.count) + " is outside [0, " +
-                             std::to_string(kMaxRobots) + "]");
+    throw LoadError(
+        src, "key 'robots.count': " + std::to_string(r.count) + " is outside [0, " + std::to_string(kMaxRobots) + "]");
   if (!r.poses.empty() && int(r.poses.size()) != r.count)
     throw LoadError(src, "key 'robots.count' (" + std::to_string(r.count) + ") does not match the " +
                              std::to_string(r.poses.size()) + " poses given");

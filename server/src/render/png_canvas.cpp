@@ -3,7 +3,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
 #include <stdexcept>
 #include <vector>
 
@@ -16,8 +15,7 @@ struct PngCanvas::Impl {
   double scale;
   cv::Mat image;
   cv::Point Px(const Vec2& p) const {
-    return {int(std::lround((p.x() - bounds.min_m.x()) * scale)),
-            int(std::lround((bounds.max_m.y() - p.y()) * scale))};
+    return {int(std::lround((p.x() - bounds.min_m.x()) * scale)), int(std::lround((bounds.max_m.y() - p.y()) * scale))};
   }
 };
 
@@ -29,8 +27,8 @@ PngCanvas::PngCanvas(const Rect& bounds, double pixels_per_m) : impl_(std::make_
   impl_->bounds = bounds;
   impl_->scale = pixels_per_m;
   const Vec2 size = bounds.Size() * pixels_per_m;
-  impl_->image = cv::Mat(std::max(1, int(std::lround(size.y()))), std::max(1, int(std::lround(size.x()))),
-                         CV_8UC3, cv::Scalar(0, 0, 0));
+  impl_->image = cv::Mat(std::max(1, int(std::lround(size.y()))), std::max(1, int(std::lround(size.x()))), CV_8UC3,
+                         cv::Scalar(0, 0, 0));
 }
 
 PngCanvas::~PngCanvas() = default;
@@ -99,8 +97,7 @@ struct VideoRecorder::Impl {
   int frames = 0;
 };
 
-VideoRecorder::VideoRecorder(const std::filesystem::path& path, const Rect& bounds, double fps,
-                             double pixels_per_m)
+VideoRecorder::VideoRecorder(const std::filesystem::path& path, const Rect& bounds, double fps, double pixels_per_m)
     : impl_(std::make_unique<Impl>()) {
   impl_->bounds = bounds;
   impl_->scale = pixels_per_m;

@@ -6,9 +6,8 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "arena/protocol/codec.h"
 #include "arena/protocol/crumbs.h"

@@ -36,8 +36,7 @@ struct Rect {
 
 /// Distance along a ray (origin o, unit direction d) to a square of half-side h centred
 /// at c rotated by angle a; returns +inf when the ray misses. Slab test in the box frame.
-inline double RayHitsSquare(const Vec2& o, const Vec2& d, const Vec2& c, double cos_a, double sin_a,
-                            double h) {
+inline double RayHitsSquare(const Vec2& o, const Vec2& d, const Vec2& c, double cos_a, double sin_a, double h) {
   // ray in the square's frame
   const Vec2 r = o - c;
   const double ox = cos_a * r.x() + sin_a * r.y();

@@ -14,19 +14,17 @@ namespace arena {
 /// A grid of square cells, row 0 at the bottom (y = origin), column 0 at the left.
 /// Everything outside the grid counts as occupied.
 struct OccupancyGrid {
-  int width = 0;               ///< cells along x
-  int height = 0;              ///< cells along y
-  double resolution_m = 0.1;   ///< side of one cell, metres
+  int width = 0;                 ///< cells along x
+  int height = 0;                ///< cells along y
+  double resolution_m = 0.1;     ///< side of one cell, metres
   Vec2 origin_m = Vec2::Zero();  ///< world position of the bottom-left corner of cell (0, 0)
-  std::vector<uint8_t> cells;  ///< width * height, 1 = occupied, row-major from the bottom row
+  std::vector<uint8_t> cells;    ///< width * height, 1 = occupied, row-major from the bottom row
 
   bool InBounds(int cx, int cy) const { return cx >= 0 && cy >= 0 && cx < width && cy < height; }
   bool Occupied(int cx, int cy) const { return !InBounds(cx, cy) || cells[size_t(cy) * width + cx] != 0; }
   /// Occupancy of the cell holding a world point (metres).
   bool OccupiedAt(const Vec2& p) const;
-  Vec2 CellCenter(int cx, int cy) const {
-    return origin_m + resolution_m * Vec2(cx + 0.5, cy + 0.5);
-  }
+  Vec2 CellCenter(int cx, int cy) const { return origin_m + resolution_m * Vec2(cx + 0.5, cy + 0.5); }
   double width_m() const { return width * resolution_m; }
   double height_m() const { return height * resolution_m; }
   Rect Bounds() const { return {origin_m, origin_m + Vec2(width_m(), height_m())}; }
@@ -34,12 +32,12 @@ struct OccupancyGrid {
 
 /// How a bitmap's grey levels become occupancy.
 struct BitmapDef {
-  std::filesystem::path image;     ///< PNG, PGM or BMP file
-  double resolution_m = 0.1;       ///< metres per pixel
-  Vec2 origin_m = Vec2::Zero();    ///< world position of the image's bottom-left corner
-  bool negate = false;             ///< when true, white is occupied
-  double occupied_thresh = 0.65;   ///< occupancy probability above which a pixel is occupied
-  double free_thresh = 0.196;      ///< below which it is free; between the two: unknown = occupied
+  std::filesystem::path image;    ///< PNG, PGM or BMP file
+  double resolution_m = 0.1;      ///< metres per pixel
+  Vec2 origin_m = Vec2::Zero();   ///< world position of the image's bottom-left corner
+  bool negate = false;            ///< when true, white is occupied
+  double occupied_thresh = 0.65;  ///< occupancy probability above which a pixel is occupied
+  double free_thresh = 0.196;     ///< below which it is free; between the two: unknown = occupied
 };
 
 /// Largest accepted grid, in cells per side and in total (about 1 GiB of derived data).

@@ -31,9 +31,9 @@ class Ranger {
 
   /// A fan of `count` beams from `origin`, beam b at heading + first_rad + b * step_rad,
   /// each the distance to the first occupied cell or (of `targets`, indices into the last
-  /// SetTargets' targets, as Nearby gives them) robot, capped at max_m, written to out[0..count). Exact like CastGrid, but
-  /// by sweeping the obstacle boundary cells within range once for the whole fan instead of
-  /// tracing each beam: for the 361-beam laser several times faster.
+  /// SetTargets' targets, as Nearby gives them) robot, capped at max_m, written to out[0..count). Exact like CastGrid,
+  /// but by sweeping the obstacle boundary cells within range once for the whole fan instead of tracing each beam: for
+  /// the 361-beam laser several times faster.
   void CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,
                float* out, std::span<const int> targets = {}) const;
 

@@ -30,10 +30,10 @@ struct SensorReading {
   double speed_mps = 0.0;          ///< forward speed over the last tick
   double turn_rate_radps = 0.0;    ///< rotation speed over the last tick
   std::array<double, kSonarBeams> sonar_m{};
-  std::vector<float> laser_m;      ///< kLaserBeams ranges, or empty if no laser
+  std::vector<float> laser_m;  ///< kLaserBeams ranges, or empty if no laser
   std::array<bool, kRegionCount> regions{};
-  double home_bearing_rad = 0.0;   ///< bearing to the home zone centre, relative to heading
-  double goal_bearing_rad = 0.0;   ///< bearing to the goal zone centre, relative to heading
+  double home_bearing_rad = 0.0;  ///< bearing to the home zone centre, relative to heading
+  double goal_bearing_rad = 0.0;  ///< bearing to the goal zone centre, relative to heading
   bool laser_fresh = false;
   bool regions_fresh = false;
 };

@@ -27,14 +27,14 @@ struct RobotState {
   double angle_rad = 0.0;          ///< true heading
   double demand_speed_mps = 0.0;   ///< latest demand, clamped
   double demand_turn_radps = 0.0;
-  bool stalled = false;            ///< touching a wall or robot at the end of the last tick
-  bool loaded = false;             ///< carrying a unit from the goal
-  bool broken = false;             ///< its controller failed: it stands still
+  bool stalled = false;  ///< touching a wall or robot at the end of the last tick
+  bool loaded = false;   ///< carrying a unit from the goal
+  bool broken = false;   ///< its controller failed: it stands still
   int deliveries = 0;
-  double odometer_m = 0.0;         ///< distance travelled (drives odometric drift)
-  Vec2 drift_m = Vec2::Zero();     ///< accumulated odometric drift of the position estimate
-  double encoder_speed_mps = 0.0;  ///< forward speed over the last tick, as the wheel encoders measure it
-  double encoder_turn_radps = 0.0; ///< rotation speed over the last tick, likewise
+  double odometer_m = 0.0;          ///< distance travelled (drives odometric drift)
+  Vec2 drift_m = Vec2::Zero();      ///< accumulated odometric drift of the position estimate
+  double encoder_speed_mps = 0.0;   ///< forward speed over the last tick, as the wheel encoders measure it
+  double encoder_turn_radps = 0.0;  ///< rotation speed over the last tick, likewise
   SensorReading reading;
 };
 
@@ -43,7 +43,7 @@ struct TaskStats {
   int deliveries = 0;
   std::optional<double> first_goal_s;  ///< when the first robot reached the goal zone
   std::optional<int> first_goal_robot;
-  int64_t stalled_robot_ticks = 0;     ///< robot-ticks spent touching something
+  int64_t stalled_robot_ticks = 0;  ///< robot-ticks spent touching something
 };
 
 /// Wall time of the phases of the last tick, for benchmarks.

@@ -33,8 +33,8 @@ class SensorSet {
   }
   /// The world file's default: every sensor but the laser.
   static constexpr SensorSet Default() {
-    return {SensorId::kPosition, SensorId::kCompass, SensorId::kOdometry, SensorId::kSonar, SensorId::kRegions,
-            SensorId::kLandmarks};
+    return {SensorId::kPosition, SensorId::kCompass, SensorId::kOdometry,
+            SensorId::kSonar,    SensorId::kRegions, SensorId::kLandmarks};
   }
   /// Whether the set holds `id`.
   constexpr bool Has(SensorId id) const { return (bits_ >> unsigned(id)) & 1u; }
@@ -67,8 +67,8 @@ struct NoiseDef {
 
 /// How the robots are built and where they start.
 struct RobotsDef {
-  int count = 10;                      ///< number of robots
-  std::string start_zone = "home";     ///< zone where random start poses are drawn
+  int count = 10;                   ///< number of robots
+  std::string start_zone = "home";  ///< zone where random start poses are drawn
   /// Explicit start poses (x_m, y_m, heading_rad); when set, count must match.
   std::vector<Eigen::Vector3d> poses;
   double footprint_m = 0.6;            ///< side of the square robot, metres (paper 5.2.1)
@@ -93,9 +93,9 @@ struct PhysicsDef {
 int EffectiveSubsteps(const PhysicsDef& physics, double max_speed_mps);
 
 struct WorldDef {
-  std::string source;            ///< where it came from (a file path, or "inline"), for messages
+  std::string source;  ///< where it came from (a file path, or "inline"), for messages
   OccupancyGrid grid;
-  std::vector<ZoneDef> zones;    ///< at most kMaxZones
+  std::vector<ZoneDef> zones;  ///< at most kMaxZones
   std::string home_zone = "home";
   std::string goal_zone = "goal";
   RobotsDef robots;

@@ -15,27 +15,27 @@
 namespace arena::net {
 
 struct ServerOptions {
-  std::string host = "127.0.0.1";    ///< listen address: loopback unless told otherwise
-  uint16_t port = 0;                 ///< TCP port; 0 picks a free one
-  uint16_t crumb_port = 0;           ///< UDP crumb channel port; 0 picks a free one
+  std::string host = "127.0.0.1";                 ///< listen address: loopback unless told otherwise
+  uint16_t port = 0;                              ///< TCP port; 0 picks a free one
+  uint16_t crumb_port = 0;                        ///< UDP crumb channel port; 0 picks a free one
   std::string crumb_address = "127.255.255.255";  ///< broadcast address controllers send to
   protocol::Mode mode = protocol::Mode::kLockstep;
-  double speedup = 1.0;              ///< realtime: simulated seconds per wall second
+  double speedup = 1.0;  ///< realtime: simulated seconds per wall second
   uint64_t seed = 1;
-  std::string world_name;            ///< for the metrics (the world file's path)
-  double time_limit_s = 0.0;         ///< end after this much simulated time; 0 = no limit
-  double goal_window_s = -1.0;       ///< end this long after the first robot reaches the goal; < 0 = never
-  double deadline_s = 5.0;           ///< lockstep: wall seconds a robot may take to answer a tick
-  int wait_for = -1;                 ///< start once this many robots are claimed; -1 = all
-  double start_timeout_s = 60.0;     ///< start anyway after this long waiting for joins
+  std::string world_name;             ///< for the metrics (the world file's path)
+  double time_limit_s = 0.0;          ///< end after this much simulated time; 0 = no limit
+  double goal_window_s = -1.0;        ///< end this long after the first robot reaches the goal; < 0 = never
+  double deadline_s = 5.0;            ///< lockstep: wall seconds a robot may take to answer a tick
+  int wait_for = -1;                  ///< start once this many robots are claimed; -1 = all
+  double start_timeout_s = 60.0;      ///< start anyway after this long waiting for joins
   int max_connections = 64;           ///< at the cap, the oldest connection unjoined for 1 s makes room
   int max_unjoined_per_address = 16;  ///< unjoined connections per peer address before the oldest makes room
-  double crumb_lifetime_s = 20.0;    ///< how long received crumbs are drawn and their datagrams kept (paper, section 4)
+  double crumb_lifetime_s = 20.0;  ///< how long received crumbs are drawn and their datagrams kept (paper, section 4)
   size_t max_stored_datagrams = 16384;  ///< crumb datagrams held at once; beyond it the oldest is forgotten
-  std::string metrics_path;          ///< JSON metrics, written at the end whatever the reason
-  std::string crumbs_path;           ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
-  double progress_every_s = 0.0;     ///< print "progress t=... deliveries=..." on stdout this often (simulated s)
-  std::string run_id;                ///< run id carried by crumb datagrams; empty = random
+  std::string metrics_path;             ///< JSON metrics, written at the end whatever the reason
+  std::string crumbs_path;              ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
+  double progress_every_s = 0.0;        ///< print "progress t=... deliveries=..." on stdout this often (simulated s)
+  std::string run_id;                   ///< run id carried by crumb datagrams; empty = random
   size_t max_queued_messages = 64;
   size_t max_unsent_bytes = size_t(4) << 20;
   double rate_per_robot_hz = 100.0;
