@@ -99,6 +99,7 @@ void EncodeWelcome(const Welcome& m, std::string& out) {
   AppendInt(w.Key("tick"), m.tick);
   AppendString(w.Key("run"), m.run);
   AppendDouble(w.Key("deadline_s"), m.deadline_s);
+  if (!m.crumb_key.empty()) AppendString(w.Key("crumb_key"), m.crumb_key);
   w.Close();
 }
 
@@ -287,6 +288,10 @@ Welcome DecodeWelcome(const Json& o, const Path& p) {
   m.tick = ReadTick(Need(o, "tick", p), p.Field("tick"));
   m.run = detail::ReadString(Need(o, "run", p), p.Field("run"));
   m.deadline_s = ReadNonNegative(Need(o, "deadline_s", p), p.Field("deadline_s"));
+  if (const Json* key = Find(o, "crumb_key")) {
+    m.crumb_key = detail::ReadString(*key, p.Field("crumb_key"));
+    if (!IsCrumbKey(m.crumb_key)) detail::Fail(ErrorCode::kBadField, p.Field("crumb_key"), "expected 64 hex digits");
+  }
   return m;
 }
 

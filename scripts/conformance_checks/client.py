@@ -7,6 +7,7 @@ import json
 import math
 import os
 import select
+import secrets
 import signal
 import socket
 import subprocess
@@ -16,7 +17,15 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from .common import (Bye, codec, Crumb, CrumbDatagram, Datagrams, DecodeError, Demand, e_text, End, Error,
                      ErrorCode, Fetch, Hello, Join, Peer, Report, Results, ROOT, RUN, Sensor, udp_drain,
-                     udp_socket, udp_sockets_on_port, Welcome)
+                     udp_socket, udp_sockets_on_port, VERSION, Welcome)
+
+
+KEY = secrets.token_hex(32)  # the crumb key the fake server gives in welcome
+OTHER_KEY = secrets.token_hex(32)  # a key no joined client holds: what an outsider could sign with
+
+
+def signed(d: CrumbDatagram, key: str = KEY) -> bytes:
+    return codec.sign_datagram(codec.encode_datagram(d), key)
 
 
 class ClientProcess:
@@ -82,7 +91,7 @@ class FakeServer:
         self.udp.close()
 
 
-def hello(mode: str, udp_port: int, robots: int = 8, tick_s: float = 0.5, protocol: str = "1.0",
+def hello(mode: str, udp_port: int, robots: int = 8, tick_s: float = 0.5, protocol: str = VERSION,
           extra: Optional[dict] = None) -> dict:
     h = Hello(protocol=protocol, server="conformance-fake 1.0", capabilities=["lockstep", "realtime", "crumbs",
                                                                               "laser", "multi_robot"],
@@ -106,8 +115,8 @@ def read_client(peer: Peer, timeout_s: float) -> Tuple[str, Any]:
 def await_join(peer: Peer, res: Results, timeout_s: float = 10.0, case: str = "join") -> Optional[Join]:
     kind, m = read_client(peer, timeout_s)
     if kind == "message" and isinstance(m, Join):
-        if m.protocol != "1.0":
-            res.fail(case, f'join.protocol is "{m.protocol}", expected "1.0"')
+        if m.protocol.split(".")[0] != VERSION.split(".")[0]:
+            res.fail(case, f'join.protocol is "{m.protocol}", expected MAJOR {VERSION.split(".")[0]} ("{VERSION}")')
             return None
         return m
     if kind == "message":
@@ -257,7 +266,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
             res.fail("join", f"the join asks for robots that are not free: {join.to_wire()}")
             return
         res.ok("join", f"join {json.dumps(join.to_wire())}")
-        peer.send(Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5.0))
+        peer.send(Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5.0, crumb_key=KEY))
         other = next(i for i in range(8) if i not in owned)  # a robot of some other controller
         world = World(owned, tick_s)
 
@@ -286,16 +295,21 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                 n = udp_sockets_on_port(fs.udp_port)
                 uses_channel = (n > 1) if n >= 0 else None
                 # (other, 0) and (other, 2) arrive by UDP; (other, 1) is "lost"; decoys that must not be applied
-                fs.broadcast(codec.encode_datagram(dg[0]).encode())
-                fs.broadcast(codec.encode_datagram(dg[2]).encode())
+                fs.broadcast(signed(dg[0]))
+                fs.broadcast(signed(dg[2]))
                 decoy = CrumbDatagram(run="another-run", sender=other, seq=1, part=1, parts=3,
                                       crumbs=[Crumb(9.0, 9.0, -2.0, 0.0)] * 50)
-                fs.broadcast(codec.encode_datagram(decoy).encode())
+                fs.broadcast(signed(decoy))
                 fs.broadcast(b'{"type":"crumbs","v":1,"run":"' + RUN.encode() + b'","sender":')
-                fs.broadcast(codec.encode_datagram(CrumbDatagram(run=RUN, sender=other, seq=1, part=1, parts=3,
-                                                                 crumbs=[Crumb(0.0, 0.0, 0.0, 0.0)] * 150)).encode())
-                fs.broadcast(b'{"type":"crumbs","v":2,"run":"' + RUN.encode() +
-                             b'","sender":%d,"seq":1,"part":0,"parts":1,"crumbs":[[1,1,1,1]]}' % other)
+                fs.broadcast(signed(CrumbDatagram(run=RUN, sender=other, seq=1, part=1, parts=3,
+                                                  crumbs=[Crumb(0.0, 0.0, 0.0, 0.0)] * 150)))
+                fs.broadcast(codec.sign_datagram(b'{"type":"crumbs","v":2,"run":"' + RUN.encode() +
+                                                 b'","sender":%d,"seq":1,"part":0,"parts":1,"crumbs":[[1,1,1,1]]}'
+                                                 % other, KEY))
+                # forgeries of the lost (other, 1), well-formed and of this run: unsigned, and under another key
+                forged = CrumbDatagram(run=RUN, sender=other, seq=1, part=1, parts=3, crumbs=[Crumb(7.0, 7.0, 0, 0)])
+                fs.broadcast(codec.encode_datagram(forged).encode())
+                fs.broadcast(signed(forged, OTHER_KEY))
                 time.sleep(0.02)
             due = sorted(due_at.get(k, []))
             loaded = L1 <= k < L2
@@ -390,9 +404,13 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
         time.sleep(0.3)
         heard: Dict[Tuple[int, int], CrumbDatagram] = {}
         for data in udp_drain(fs.udp):
+            text = codec.verify_datagram(data, KEY)
             try:
-                d = codec.decode_datagram(data)
+                d = codec.decode_datagram(text if text is not None else data)
             except DecodeError:
+                continue
+            if d.run == RUN and d.sender in owned and text is None:
+                problems["own"].append(f"datagram {d.id} is not signed with welcome's crumb_key (section 9)")
                 continue
             if d.run == RUN and d.sender in owned:
                 heard[d.id] = d
@@ -498,7 +516,7 @@ def scenario_refused_join(command: str, res: Results) -> None:
                         fatal=False))
         kind, m = read_client(peer, 5.0)
         if kind == "message" and isinstance(m, Join):
-            peer.send(Welcome(robots=[1], mode="lockstep", tick=0, run=RUN, deadline_s=5))
+            peer.send(Welcome(robots=[1], mode="lockstep", tick=0, run=RUN, deadline_s=5, crumb_key=KEY))
             res.ok("refused_join", "the client retried the join after a non-fatal robot_taken")
             finish_session(peer, proc, res, "refused_join_end", 0)
             return
@@ -532,7 +550,7 @@ def scenario_realtime(command: str, res: Results) -> None:
             return
         owned = claimed(join, list(range(8))) or [0]
         first = 1524
-        peer.send(Welcome(robots=owned, mode="realtime", tick=first - 1, run=RUN, deadline_s=0))
+        peer.send(Welcome(robots=owned, mode="realtime", tick=first - 1, run=RUN, deadline_s=0, crumb_key=KEY))
         world = World(owned, 0.1)
         problems: List[str] = []
         answered = set()
@@ -581,7 +599,7 @@ def scenario_newer_minor(command: str, res: Results, unknown_type: bool) -> None
         if join is None:
             return
         owned = claimed(join, list(range(8))) or [0]
-        welcome = Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5).to_wire()
+        welcome = Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5, crumb_key=KEY).to_wire()
         welcome["session_token"] = "abc"
         peer.send(welcome)
         world = World(owned, 0.5)
@@ -616,7 +634,7 @@ def scenario_closed(command: str, res: Results) -> None:
             return
         peer, join = joined
         owned = claimed(join, list(range(8))) or [0]
-        peer.send(Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5))
+        peer.send(Welcome(robots=owned, mode="lockstep", tick=0, run=RUN, deadline_s=5, crumb_key=KEY))
         world = World(owned, 0.5)
         for r in owned:
             peer.send(world.sensor(r, 0, False, []))

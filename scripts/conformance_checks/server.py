@@ -10,7 +10,7 @@ import time
 from typing import Any, List, Optional
 
 from .common import (codec, Crumb, CrumbDatagram, Datagrams, DecodeError, Demand, e_text, End, Error, Hello,
-                     load_cases, Peer, Results, ROOT, Sensor, Welcome)
+                     load_cases, Peer, Results, ROOT, Sensor, VERSION, Welcome)
 
 
 class ServerUnderTest:
@@ -102,7 +102,7 @@ class Conn:
         return self.hello
 
     def join(self, **fields: Any) -> Any:
-        msg = {"type": "join", "protocol": "1.0", "name": "conformance"}
+        msg = {"type": "join", "protocol": VERSION, "name": "conformance"}
         msg.update(fields)
         self.send(msg)
         return self.read_non_sensor(3.0)
@@ -158,7 +158,7 @@ def check_server(binary: str, res: Results, slow: bool) -> None:
         # the handshake
         a = srv.connect()
         h = a.start()
-        if not (isinstance(h, Hello) and h.protocol == "1.0" and h.mode == "lockstep" and h.robots == 3
+        if not (isinstance(h, Hello) and h.protocol == "1.1" and h.mode == "lockstep" and h.robots == 3
                 and h.free_robots == [0, 1, 2] and h.run == srv.run and h.crumb_port == srv.udp_port):
             res.fail("hello", f"unexpected hello {describe(h)}")
             return
@@ -266,19 +266,27 @@ def check_server(binary: str, res: Results, slow: bool) -> None:
         expect_error(res, "stale_tick_closed", (a.send({"type": "demand", "robot": 0, "tick": 0, "speed_mps": 0,
                                                         "turn_rate_radps": 0}), a.read_non_sensor())[1],
                      "stale_tick", robot=0)
-        # section 10 rule 5: copies are compared with what the server heard by UDP as decoded values, not bytes
+        # section 10 rule 5: copies are compared with what the server heard by UDP as decoded values, not bytes,
+        # and the owner's copy overrules a different one heard by UDP (section 9: signed with welcome's key)
+        key = w.crumb_key
         same = CrumbDatagram(run=srv.run, sender=0, seq=1, crumbs=[Crumb(3.0, 3.5, 0.5, 0.1)])
         changed = CrumbDatagram(run=srv.run, sender=0, seq=2, crumbs=[Crumb(4.0, 4.5, 0.5, 0.1)])
         udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        udp.sendto(('{"crumbs":[[3.000,35e-1,0.50,0.1]],"parts":1,"part":0,"seq":1,"sender":0,"run":"%s",'
-                    '"v":1.0,"type":"crumbs"}' % srv.run).encode(), ("127.0.0.1", srv.udp_port))
-        udp.sendto(codec.encode_datagram(CrumbDatagram(run=srv.run, sender=0, seq=2,
-                                                       crumbs=[Crumb(4.0, 4.5, 0.5, 0.2)])).encode(),
+        udp.sendto(codec.sign_datagram(('{"crumbs":[[3.000,35e-1,0.50,0.1]],"parts":1,"part":0,"seq":1,"sender":0,'
+                                        '"run":"%s","v":1.0,"type":"crumbs"}' % srv.run), key),
+                   ("127.0.0.1", srv.udp_port))
+        udp.sendto(codec.sign_datagram(codec.encode_datagram(CrumbDatagram(run=srv.run, sender=0, seq=2,
+                                                                           crumbs=[Crumb(4.0, 4.5, 0.5, 0.2)])), key),
+                   ("127.0.0.1", srv.udp_port))
+        # an unsigned, well-formed datagram with a future id of robot 0: the server must not keep it
+        udp.sendto(codec.encode_datagram(CrumbDatagram(run=srv.run, sender=0, seq=3,
+                                                       crumbs=[Crumb(8.0, 8.0, 0.5, 0.2)])).encode(),
                    ("127.0.0.1", srv.udp_port))
         udp.close()
+        unsigned_future = CrumbDatagram(run=srv.run, sender=0, seq=3, crumbs=[Crumb(5.0, 5.0, 0.5, 0.1)])
         time.sleep(0.2)
         # robot 2 stops answering: broken after the 0.5 s deadline; robot 0 and 1 go on
-        a.send(Demand(robot=0, tick=1, speed_mps=0.4, turn_rate_radps=0, crumbs=[same, changed]))
+        a.send(Demand(robot=0, tick=1, speed_mps=0.4, turn_rate_radps=0, crumbs=[same, changed, unsigned_future]))
         b.send({"type": "demand", "robot": 1, "tick": 1, "speed_mps": 0.4, "turn_rate_radps": 0})
         broken = b.read_non_sensor(3.0)
         expect_error(res, "broken_robot", broken, "not_owner", robot=2)
@@ -292,10 +300,17 @@ def check_server(binary: str, res: Results, slow: bool) -> None:
             if sa is None or sb is None:
                 break
             if tick == 2:
-                res.check(sa.crumbs_due == [(0, 1)] and sb.crumbs_due == [(0, 1)], "copies_compared_decoded",
-                          "a copy equal in value to the datagram heard by UDP (other bytes) is announced, one that "
-                          "differs in value is not",
-                          f"tick 2 crumbs_due: {sa.crumbs_due} / {sb.crumbs_due}, expected [[0, 1]]")
+                want = [(0, 1), (0, 2), (0, 3)]
+                res.check(sa.crumbs_due == want and sb.crumbs_due == want, "copies_compared_decoded",
+                          "a copy equal in value to the datagram heard by UDP (other bytes) is announced, and so is "
+                          "the owner's copy that differs from the one heard",
+                          f"tick 2 crumbs_due: {sa.crumbs_due} / {sb.crumbs_due}, expected {want}")
+                b.send({"type": "fetch", "ids": [[0, 2], [0, 3]]})
+                got = b.read_non_sensor()
+                res.check(isinstance(got, Datagrams) and [d.to_wire() for d in got.items] ==
+                          [changed.to_wire(), unsigned_future.to_wire()], "owner_copy_wins",
+                          "the owner's attached copies are the datagrams, not the copy heard by UDP nor an unsigned "
+                          "one (sections 9, 10)", f"fetch answered {describe(got)}")
             a.send({"type": "demand", "robot": 0, "tick": tick, "speed_mps": 0.4, "turn_rate_radps": 0})
             b.send({"type": "demand", "robot": 1, "tick": tick, "speed_mps": 0.4, "turn_rate_radps": 0})
         for conn in (a, b):

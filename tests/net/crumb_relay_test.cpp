@@ -15,17 +15,56 @@ CrumbDatagram Datagram(const std::string& run, int sender, uint32_t seq, std::ve
   return CrumbDatagram{run, sender, seq, 0, 1, std::move(crumbs)};
 }
 
+// a datagram as a joined client sends it: signed with the run's key
+std::string Signed(const CrumbRelay& relay, const CrumbDatagram& datagram) {
+  return protocol::SignDatagram(protocol::EncodeDatagram(datagram), relay.crumb_key());
+}
+
 TEST(CrumbRelay, StoresDatagramsOfItsRunAndCountsTheRest) {
   CrumbRelay relay("run1");
-  relay.Hear(protocol::EncodeDatagram(Datagram("run1", 0, 0)));
-  relay.Hear(protocol::EncodeDatagram(Datagram("other", 0, 1)));
-  relay.Hear("{not json");
-  relay.Hear(protocol::EncodeDatagram(Datagram("run1", 0, 0)));  // a second copy is heard, kept once
+  relay.Hear(Signed(relay, Datagram("run1", 0, 0)));
+  relay.Hear(Signed(relay, Datagram("other", 0, 1)));
+  relay.Hear(protocol::SignDatagram("{not json}", relay.crumb_key()));
+  relay.Hear(protocol::EncodeDatagram(Datagram("run1", 0, 2)));  // unsigned
+  relay.Hear(Signed(relay, Datagram("run1", 0, 0)));  // a second copy is heard, kept once
   EXPECT_EQ(relay.stored(), 1u);
   EXPECT_EQ(relay.stats().datagrams_heard, 2u);
   EXPECT_EQ(relay.stats().foreign, 1u);
   EXPECT_EQ(relay.stats().malformed, 1u);
+  EXPECT_EQ(relay.stats().unauthenticated, 1u);
   EXPECT_EQ(relay.stats().crumbs, 1u);
+}
+
+TEST(CrumbRelay, EachRunDrawsItsOwnKey) {
+  const CrumbRelay a("r"), b("r");
+  EXPECT_TRUE(protocol::IsCrumbKey(a.crumb_key()));
+  EXPECT_NE(a.crumb_key(), b.crumb_key());
+  EXPECT_EQ(CrumbRelay("r", 8, std::string(64, 'c')).crumb_key(), std::string(64, 'c'));
+}
+
+TEST(CrumbRelay, DatagramsSignedWithAnotherKeyAreNotHeard) {
+  CrumbRelay relay("r");
+  relay.Hear(protocol::SignDatagram(protocol::EncodeDatagram(Datagram("r", 0, 0)), std::string(64, '0')));
+  std::string tampered = Signed(relay, Datagram("r", 0, 1, {{1, 2, 0.5, 0}}));
+  tampered.replace(tampered.find("[1,2,"), 5, "[9,2,");
+  relay.Hear(tampered);
+  EXPECT_EQ(relay.stored(), 0u);
+  EXPECT_EQ(relay.stats().unauthenticated, 2u);
+  EXPECT_EQ(relay.stats().datagrams_heard, 0u);
+}
+
+TEST(CrumbRelay, TheOwnersAnnouncedCopyOverrulesADifferentOneHeardFirst) {
+  CrumbRelay relay("r");
+  relay.Hear(Signed(relay, Datagram("r", 0, 1, {{5, 5, 0, 0}})));  // another key holder's version, first
+  relay.Announce(0, {Datagram("r", 0, 1, {{6, 6, 0, 0}})});
+  relay.Hear(Signed(relay, Datagram("r", 0, 1, {{7, 7, 0, 0}})));  // and one after the announcement
+  EXPECT_EQ(relay.stats().overruled, 1u);
+  EXPECT_EQ(relay.stats().rejected_copies, 0u);
+  relay.AdvanceDue();
+  EXPECT_EQ(std::vector<DatagramId>(relay.due().begin(), relay.due().end()), (std::vector<DatagramId>{{0, 1}}));
+  const auto reply = relay.Fetch(std::vector<DatagramId>{{0, 1}});
+  ASSERT_EQ(reply.items.size(), 1u);
+  EXPECT_EQ(reply.items[0], Datagram("r", 0, 1, {{6, 6, 0, 0}})) << "the owner's copy is the datagram";
 }
 
 TEST(CrumbRelay, AnnouncedCopiesBecomeDueNextTickInIdOrder) {
@@ -41,20 +80,20 @@ TEST(CrumbRelay, AnnouncedCopiesBecomeDueNextTickInIdOrder) {
   EXPECT_EQ(relay.stored(), 3u);
 }
 
-TEST(CrumbRelay, RefusesCopiesThatAreNotTheSendersOwnFirstVersion) {
+TEST(CrumbRelay, RefusesCopiesThatAreNotTheSendersOwnOrAnnouncedBefore) {
   CrumbRelay relay("r");
-  relay.Hear(protocol::EncodeDatagram(Datagram("r", 0, 1, {{5, 5, 0, 0}})));
+  relay.Hear(Signed(relay, Datagram("r", 0, 1, {{5, 5, 0, 0}})));
   relay.Announce(0, {Datagram("x", 0, 0)});                  // another run
   relay.Announce(0, {Datagram("r", 3, 0)});                  // another robot's id
-  relay.Announce(0, {Datagram("r", 0, 1, {{6, 6, 0, 0}})});  // differs from the copy heard first
   relay.Announce(0, {Datagram("r", 0, 2)});
   relay.Announce(0, {Datagram("r", 0, 2)});  // announced twice
-  EXPECT_EQ(relay.stats().rejected_copies, 4u);
+  EXPECT_EQ(relay.stats().rejected_copies, 3u);
   relay.AdvanceDue();
   EXPECT_EQ(std::vector<DatagramId>(relay.due().begin(), relay.due().end()), (std::vector<DatagramId>{{0, 2}}));
   // the same version as the one heard is accepted
   relay.Announce(0, {Datagram("r", 0, 1, {{5, 5, 0, 0}})});
-  EXPECT_EQ(relay.stats().rejected_copies, 4u);
+  EXPECT_EQ(relay.stats().rejected_copies, 3u);
+  EXPECT_EQ(relay.stats().overruled, 0u);
 }
 
 TEST(CrumbRelay, FetchAnswersWhatItHoldsWithinOneLine) {
@@ -103,7 +142,7 @@ TEST(CrumbRelay, DatagramsAreForgottenWithTheirCrumbs) {
 TEST(CrumbRelay, AtItsCapTheOldestDatagramMakesRoom) {
   CrumbRelay relay("r", 3);
   for (uint32_t seq = 0; seq < 5; ++seq)
-    relay.Hear(protocol::EncodeDatagram(Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
+    relay.Hear(Signed(relay, Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
   EXPECT_EQ(relay.stored(), 3u);
   EXPECT_EQ(relay.stats().evicted, 2u);
   EXPECT_TRUE(relay.Fetch(std::vector<DatagramId>{{1, 1}}).items.empty());

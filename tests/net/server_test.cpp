@@ -92,7 +92,7 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   RawPeer peer(server.port());
   const json hello = peer.Next();
   ASSERT_EQ(hello["type"], "hello");
-  EXPECT_EQ(hello["protocol"], "1.0");
+  EXPECT_EQ(hello["protocol"], "1.1");
   EXPECT_EQ(hello["robots"], 2);
   EXPECT_EQ(hello["free_robots"], json::array({0, 1}));
   EXPECT_EQ(hello["crumb_port"], server.udp());
@@ -102,6 +102,7 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   const json welcome = peer.Next();
   ASSERT_EQ(welcome["type"], "welcome");
   EXPECT_EQ(welcome["robots"], json::array({1}));
+  EXPECT_TRUE(protocol::IsCrumbKey(welcome["crumb_key"].get<std::string>())) << welcome.dump();
   // the client library does the same, taking the other robot
   client::Client c({"127.0.0.1", server.port(), "lib", {}, 1});
   EXPECT_EQ(c.welcome().robots, std::vector<int>{0});
@@ -287,7 +288,8 @@ TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
   auto server = Start(2, {"--time-limit", "2"});
   std::thread other([&] {
     client::Client c({"127.0.0.1", server.port(), "listener", {1}, 1});
-    client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run);
+    client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run,
+                                       c.welcome().crumb_key);
     client::CrumbInbox inbox(channel, c);
     size_t received = 0;
     while (auto s = c.NextSensor(5.0)) {
@@ -297,7 +299,8 @@ TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
     EXPECT_EQ(received, 300u) << "every announced crumb, exactly once";
   });
   client::Client c({"127.0.0.1", server.port(), "sender", {0}, 1});
-  client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run);
+  client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run,
+                                       c.welcome().crumb_key);
   client::CrumbInbox inbox(channel, c);
   std::vector<protocol::Crumb> crumbs;
   for (int i = 0; i < 300; ++i) crumbs.push_back({i * 0.1, 1.0, 0.5, i * 0.1});
@@ -325,6 +328,8 @@ TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
 
 TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
   auto server = Start(1, {"--time-limit", "1"});
+  client::Client c({"127.0.0.1", server.port(), "c", {}, 1});
+  const std::string key = c.welcome().crumb_key;
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   const int one = 1;
   setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
@@ -335,17 +340,21 @@ TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
   auto send = [&](const std::string& text) {
     ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
   };
-  send("garbage");
-  send(std::string(5000, '{'));
-  send(R"({"type":"crumbs","v":1,"run":"someone-else","sender":0,"seq":0,"part":0,"parts":1,"crumbs":[]})");
+  const std::string foreign =
+      R"({"type":"crumbs","v":1,"run":"someone-else","sender":0,"seq":0,"part":0,"parts":1,"crumbs":[]})";
+  send(protocol::SignDatagram("{garbage}", key));
+  send(protocol::SignDatagram(std::string(5000, '{') + "}", key));
+  send(protocol::SignDatagram(foreign, key));
+  send(foreign);  // unsigned
+  send(protocol::SignDatagram(foreign, std::string(64, '0')));  // signed with another key
   ::close(fd);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  client::Client c({"127.0.0.1", server.port(), "c", {}, 1});
   while (auto s = c.NextSensor(5.0)) c.SendDemand(0, s->tick, 0, 0);
   server.Wait(5);
   const json m = Metrics();
   EXPECT_EQ(m["crumb_channel"]["malformed_dropped"], 2);
   EXPECT_EQ(m["crumb_channel"]["foreign_run_dropped"], 1);
+  EXPECT_EQ(m["crumb_channel"]["unauthenticated_dropped"], 2);
 }
 
 
@@ -357,7 +366,8 @@ TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
   for (int robot = 0; robot < 3; ++robot)
     senders.emplace_back([&, robot] {
       client::Client c({"127.0.0.1", server.port(), "sender", {robot}, 1});
-      client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run);
+      client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run,
+                                       c.welcome().crumb_key);
       client::CrumbInbox inbox(channel, c);
       std::vector<protocol::Crumb> crumbs;
       for (int i = 0; i < 600; ++i) crumbs.push_back({robot + i * 0.0123456789, 1.0 / (i + 1), 0.5, i * 0.1});
@@ -369,7 +379,7 @@ TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
       }
     });
   client::Client deaf({"127.0.0.1", server.port(), "deaf", {3}, 1});
-  client::CrumbChannel elsewhere(0, "127.255.255.255", deaf.hello().run);  // another port: hears nothing
+  client::CrumbChannel elsewhere(0, "127.255.255.255", deaf.hello().run, deaf.welcome().crumb_key);  // another port: hears nothing
   client::CrumbInbox inbox(elsewhere, deaf);
   size_t datagrams = 0;
   while (auto s = deaf.NextSensor(5.0)) {
@@ -475,13 +485,15 @@ TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {
 TEST_F(ServerTest, StoredDatagramsExpireWithTheirCrumbs) {
   auto server = Start(1, {"--mode", "realtime", "--wait-for", "0", "--speedup", "4", "--time-limit", "3",
                           "--crumb-lifetime", "1"});
+  client::Client joined({"127.0.0.1", server.port(), "key", {}, 1});
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(server.udp());
   inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
   for (uint32_t seq = 0; seq < 20; ++seq) {
-    const std::string d = protocol::EncodeDatagram({server.run(), 0, seq, 0, 1, {{1.0, 2.0, 0.0, 0.0}}});
+    const std::string d = protocol::SignDatagram(
+        protocol::EncodeDatagram({server.run(), 0, seq, 0, 1, {{1.0, 2.0, 0.0, 0.0}}}), joined.welcome().crumb_key);
     ::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
   }
   ::close(fd);

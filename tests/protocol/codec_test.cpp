@@ -88,7 +88,7 @@ std::vector<ServerMessage> SampleServerMessages() {
   hello.crumb_address = "127.255.255.255";
   hello.run = "20240513-120000-4f2a";
 
-  Welcome welcome{{0, 1}, Mode::kLockstep, 0, "r1", 5.0};
+  Welcome welcome{{0, 1}, Mode::kLockstep, 0, "r1", 5.0, std::string(64, 'a')};
   Error error{ErrorCode::kRobotTaken, "robot 3 is driven by another connection", 3, false};
   Error fatal{ErrorCode::kVersionMismatch, "version 2.0 is not compatible with 1.0", std::nullopt, true};
   Datagrams datagrams{{SampleDatagram(1, 7), SampleDatagram(2, 0)}};
@@ -124,10 +124,10 @@ TEST(Codec, EncodesJoinExactly) {
   Join join;
   join.name = "ant";
   join.robots = std::vector<int>{3};
-  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.0\",\"name\":\"ant\",\"robots\":[3]}\n");
+  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.1\",\"name\":\"ant\",\"robots\":[3]}\n");
   join.robots.reset();
   join.count = 2;
-  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.0\",\"name\":\"ant\",\"count\":2}\n");
+  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.1\",\"name\":\"ant\",\"count\":2}\n");
 }
 
 TEST(Codec, EncodesSensorExactly) {

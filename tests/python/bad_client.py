@@ -21,7 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "clients" / "python"))
 
-from arena_client import Client, CrumbChannel, CrumbInbox  # noqa: E402
+from arena_client import VERSION, Client, CrumbChannel, CrumbInbox  # noqa: E402
 from arena_client.controllers import Controller, ControllerParams, Kind  # noqa: E402
 
 
@@ -31,7 +31,7 @@ def main() -> int:
     ap.add_argument("--server", required=True)
     args = ap.parse_args()
     mode = args.mode
-    link = Client.connect(args.server, name=f"bad-{mode}", protocol="0.9" if mode == "old_protocol" else "1.0")
+    link = Client.connect(args.server, name=f"bad-{mode}", protocol="0.9" if mode == "old_protocol" else VERSION)
     channel = CrumbChannel.for_client(link)
     inbox = CrumbInbox(channel, link)
     brain = Controller(Kind.ANT, ControllerParams(), 1)

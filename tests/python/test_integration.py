@@ -31,7 +31,7 @@ def test_parse_address():
 
 def test_handshake_demands_fetch_report_bye(server):
     a = Client.connect(server.address, name="py-a")
-    assert a.hello.protocol == "1.0" and a.hello.mode == "lockstep" and a.hello.run == server.run
+    assert a.hello.protocol == "1.1" and a.hello.mode == "lockstep" and a.hello.run == server.run
     assert a.hello.crumb_port == server.udp_port and a.hello.free_robots == [0, 1]
     assert a.welcome.robots == [0] and a.lockstep and a.welcome.deadline_s > 0
     b = Client.connect(server.address, name="py-b", robots=[1])
@@ -107,16 +107,20 @@ def test_server_full_and_refused_connection(server_bin):
 def test_crumb_channel_shares_the_port(server):
     a = Client.connect(server.address, robots=[0])
     ch1 = CrumbChannel.for_client(a)
-    ch2 = CrumbChannel(a.hello.crumb_port, a.hello.crumb_address, a.hello.run)  # a second controller's socket
+    # a second controller's socket
+    ch2 = CrumbChannel(a.hello.crumb_port, a.hello.crumb_address, a.hello.run, a.welcome.crumb_key)
     try:
         crumbs = [Crumb(1.0 + i, 2.0, 0.5, i * 0.5) for i in range(100)]
         sent = ch1.broadcast(0, crumbs)
         assert len(sent) > 1 and [d.seq for d in sent] == list(range(len(sent)))
-        foreign = codec.encode_datagram(codec.chunk_crumbs("another-run", 1, 0, crumbs[:2])[0]).encode()
+        key = a.welcome.crumb_key
+        foreign = codec.encode_datagram(codec.chunk_crumbs("another-run", 1, 0, crumbs[:2])[0])
+        unsigned = codec.encode_datagram(codec.chunk_crumbs(a.hello.run, 1, 0, crumbs[:2])[0]).encode()
         udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         udp.setsockopt(socket.SOL_SOCKET, socket.SO_BROADCAST, 1)
-        udp.sendto(foreign, (a.hello.crumb_address, a.hello.crumb_port))
-        udp.sendto(b"not json", (a.hello.crumb_address, a.hello.crumb_port))
+        udp.sendto(codec.sign_datagram(foreign, key), (a.hello.crumb_address, a.hello.crumb_port))
+        udp.sendto(codec.sign_datagram(b"{not json}", key), (a.hello.crumb_address, a.hello.crumb_port))
+        udp.sendto(unsigned, (a.hello.crumb_address, a.hello.crumb_port))
         udp.close()
         for ch in (ch1, ch2):  # every receiver, the sender included, gets every datagram
             got = []
@@ -125,7 +129,7 @@ def test_crumb_channel_shares_the_port(server):
             ch.wait(0.2)
             got += ch.drain()
             assert got == sent
-            assert ch.stats.foreign == 1 and ch.stats.malformed == 1
+            assert ch.stats.foreign == 1 and ch.stats.malformed == 1 and ch.stats.unauthenticated == 1
         assert ch1.next_seq == len(sent)
     finally:
         ch1.close()

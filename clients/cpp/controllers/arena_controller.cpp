@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
     const auto address = client::ParseAddress(server);
     client::ConnectOptions options{address.host, address.port, name.empty() ? type : name, robots, count};
     client::Client link(options);
-    client::CrumbChannel channel(uint16_t(link.hello().crumb_port), link.hello().crumb_address, link.hello().run);
+    client::CrumbChannel channel(uint16_t(link.hello().crumb_port), link.hello().crumb_address, link.hello().run,
+                                       link.welcome().crumb_key);
     client::CrumbInbox inbox(channel, link);
     const auto kind = controllers::ParseKind(type);
     std::map<int, std::unique_ptr<controllers::Controller>> brains;

@@ -13,8 +13,11 @@
 
 namespace arena::client {
 
-CrumbChannel::CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run)
-    : port_(port), address_(broadcast_address), run_(std::move(run)) {
+CrumbChannel::CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run,
+                           std::string crumb_key)
+    : port_(port), address_(broadcast_address), run_(std::move(run)), crumb_key_(std::move(crumb_key)) {
+  if (!protocol::IsCrumbKey(crumb_key_))
+    throw ClientError(std::nullopt, "crumb channel: the crumb key is not 64 hex digits (a server older than 1.1?)");
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd_ < 0) throw ClientError(std::nullopt, std::string("crumb channel socket: ") + std::strerror(errno));
   const int one = 1;
@@ -36,14 +39,14 @@ CrumbChannel::~CrumbChannel() {
 }
 
 std::vector<protocol::CrumbDatagram> CrumbChannel::Broadcast(int sender, const std::vector<protocol::Crumb>& crumbs) {
-  auto datagrams = protocol::ChunkCrumbs(run_, sender, next_seq_, crumbs);
+  auto datagrams = protocol::ChunkCrumbs(run_, sender, next_seq_, crumbs, protocol::kMaxUnsignedDatagramBytes);
   next_seq_ += uint32_t(datagrams.size());
   sockaddr_in to{};
   to.sin_family = AF_INET;
   to.sin_port = htons(port_);
   inet_pton(AF_INET, address_.c_str(), &to.sin_addr);
   for (const auto& d : datagrams) {
-    const std::string text = protocol::EncodeDatagram(d);
+    const std::string text = protocol::SignDatagram(protocol::EncodeDatagram(d), crumb_key_);
     // a lost datagram is no error: lockstep runs fetch it, realtime runs live with it
     ::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
     ++stats_.datagrams_sent;
@@ -58,7 +61,12 @@ std::vector<protocol::CrumbDatagram> CrumbChannel::Drain() {
   while (true) {
     const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
     if (n < 0) break;  // EAGAIN: nothing more for now
-    auto decoded = protocol::DecodeDatagram(std::string_view(buffer, size_t(n)));
+    const auto signed_text = protocol::VerifyDatagram(std::string_view(buffer, size_t(n)), crumb_key_);
+    if (!signed_text) {
+      ++stats_.unauthenticated;
+      continue;
+    }
+    auto decoded = protocol::DecodeDatagram(*signed_text);
     if (!decoded) {
       ++stats_.malformed;
     } else if (decoded.value().run != run_) {
@@ -78,8 +86,21 @@ bool CrumbChannel::Wait(double timeout_s) {
 }
 
 void CrumbInbox::Absorb() {
-  for (auto& d : channel_.Drain())
-    if (!applied_.count(protocol::IdOf(d))) held_.emplace(protocol::IdOf(d), std::move(d));
+  for (auto& d : channel_.Drain()) {
+    const auto id = protocol::IdOf(d);
+    if (applied_.count(id)) continue;
+    if (const auto it = held_.find(id); it != held_.end()) {
+      // two versions of one id: only the owner's copy, which the server holds, may win
+      if (!(it->second == d) && disputed_.insert(id).second) ++channel_.stats().disputed;
+      continue;
+    }
+    if (held_.size() >= max_held_) {
+      disputed_.erase(held_.begin()->first);
+      held_.erase(held_.begin());
+      ++channel_.stats().held_dropped;
+    }
+    held_.emplace(id, std::move(d));
+  }
 }
 
 std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor& sensor) {
@@ -91,6 +112,7 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
     // realtime: apply on arrival
     for (auto& [id, d] : held_) last_.push_back(std::move(d));
     held_.clear();
+    disputed_.clear();
     return last_;
   }
   // lockstep: exactly the announced datagrams, in the announced order, each once
@@ -101,7 +123,7 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
   auto missing = [&] {
     std::vector<protocol::DatagramId> ids;
     for (const auto& id : due)
-      if (!held_.count(id)) ids.push_back(id);
+      if (!held_.count(id) || disputed_.count(id)) ids.push_back(id);
     return ids;
   };
   // loopback UDP is fast: wait a little for stragglers before asking the server
@@ -118,7 +140,8 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
       ++channel_.stats().fetched;
       ++channel_.stats().datagrams_received;
       channel_.stats().crumbs_received += d.crumbs.size();
-      held_.emplace(protocol::IdOf(d), std::move(d));
+      disputed_.erase(protocol::IdOf(d));
+      held_.insert_or_assign(protocol::IdOf(d), std::move(d));
     }
   }
   for (const auto& id : due) {
@@ -128,6 +151,7 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
   }
   // datagrams that can no longer be announced (already applied) are not kept
   for (auto it = held_.begin(); it != held_.end();) it = applied_.count(it->first) ? held_.erase(it) : std::next(it);
+  for (auto it = disputed_.begin(); it != disputed_.end();) it = held_.count(*it) ? std::next(it) : disputed_.erase(it);
   return last_;
 }
 

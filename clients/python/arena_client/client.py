@@ -25,7 +25,7 @@ from . import codec
 from .errors import ClientError, DecodeError, ErrorCode
 from .framer import TOO_LONG, LineFramer
 from .messages import (Bye, CrumbDatagram, DatagramId, Datagrams, Demand, End, Error, Fetch, Hello, Join, Report,
-                       Sensor, ServerMessage, Welcome)
+                       VERSION, Sensor, ServerMessage, Welcome)
 
 _TCP = re.compile(r"tcp=([^ :]+):(\d+)")
 _PLAIN = re.compile(r"^([^ :]+):(\d+)$")
@@ -67,7 +67,7 @@ class Client:
 
     def __init__(self, host: str = "127.0.0.1", port: int = 0, name: str = "python-client",
                  robots: Optional[Sequence[int]] = None, count: int = 1, timeout_s: float = 10.0,
-                 protocol: str = "1.0"):
+                 protocol: str = VERSION):
         self._framer = LineFramer()
         self._backlog: Deque[ServerMessage] = deque()
         self.errors: List[Error] = []

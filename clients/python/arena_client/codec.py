@@ -6,14 +6,16 @@ with doubles in shortest round-trip form (the bytes may differ from the C++ enco
 """
 from __future__ import annotations
 
+import hashlib
+import hmac
 import math
 
 from typing import Any, Iterable, List, Optional, Sequence, Union
 
 from . import _json as J
 from .errors import DecodeError, ErrorCode
-from .messages import (DATAGRAM_VERSION, LASER_BEAMS, MAX_DATAGRAM_BYTES, MAX_LINE_BYTES, REGION_COUNT, SONAR_BEAMS,
-                       VERSION, VERSION_MAJOR, Bye, ClientMessage, Crumb, CrumbDatagram, DatagramId, Datagrams, Demand,
+from .messages import (CRUMB_KEY_BYTES, DATAGRAM_VERSION, LASER_BEAMS, MAX_DATAGRAM_BYTES, MAX_LINE_BYTES,
+                       REGION_COUNT, SONAR_BEAMS, VERSION, VERSION_MAJOR, Bye, ClientMessage, Crumb, CrumbDatagram, DatagramId, Datagrams, Demand,
                        End, Error, Fetch, Hello, Join, Report, Sensor, ServerMessage, Welcome, parse_version)
 
 TextOrBytes = Union[str, bytes, bytearray, memoryview]
@@ -273,7 +275,57 @@ def _decode_welcome(o: dict, p: str) -> Welcome:
                    mode=_mode(J.need(o, "mode", p), f"{p}.mode"),
                    tick=_tick(J.need(o, "tick", p), f"{p}.tick"),
                    run=J.read_string(J.need(o, "run", p), f"{p}.run"),
-                   deadline_s=_non_negative(J.need(o, "deadline_s", p), f"{p}.deadline_s"))
+                   deadline_s=_non_negative(J.need(o, "deadline_s", p), f"{p}.deadline_s"),
+                   crumb_key=_crumb_key(o, p))
+
+
+def _crumb_key(o: dict, p: str) -> str:
+    key = o.get("crumb_key")
+    if key is None:
+        return ""
+    key = J.read_string(key, f"{p}.crumb_key")
+    if not is_crumb_key(key):
+        raise DecodeError(ErrorCode.BAD_FIELD, f"{p}.crumb_key: expected 64 hex digits")
+    return key
+
+
+_MAC_OPEN = b',"mac":"'
+_MAC_CLOSE = b'"}'
+_MAC_TAIL = len(_MAC_OPEN) + 64 + len(_MAC_CLOSE)
+
+
+def is_crumb_key(key: str) -> bool:
+    """True when `key` is exactly 64 hex digits, the form of welcome's crumb_key."""
+    return len(key) == 2 * CRUMB_KEY_BYTES and all(c in "0123456789abcdefABCDEF" for c in key)
+
+
+def _mac(text: bytes, key: str) -> bytes:
+    return hmac.new(bytes.fromhex(key), text, hashlib.sha256).hexdigest().encode("ascii")
+
+
+def sign_datagram(text: TextOrBytes, key: str) -> bytes:
+    """An encoded datagram (a JSON object) with ``,"mac":"<hex>"`` inserted before its closing brace, hex being
+    the lowercase HMAC-SHA256 of the text under the key's 32 bytes (PROTOCOL.md section 9)."""
+    data = text.encode("utf-8") if isinstance(text, str) else bytes(text)
+    if not is_crumb_key(key):
+        raise ValueError("sign_datagram: the key is not 64 hex digits")
+    if not data.endswith(b"}"):
+        raise ValueError("sign_datagram: the text is not a JSON object")
+    return data[:-1] + _MAC_OPEN + _mac(data, key) + _MAC_CLOSE
+
+
+def verify_datagram(data: TextOrBytes, key: str) -> Optional[bytes]:
+    """The signed text when `data` ends in a mac field holding its HMAC-SHA256 under `key`; None otherwise."""
+    data = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    if not is_crumb_key(key) or len(data) < _MAC_TAIL + 1:
+        return None
+    start = len(data) - _MAC_TAIL
+    if data[start:start + len(_MAC_OPEN)] != _MAC_OPEN or not data.endswith(_MAC_CLOSE):
+        return None
+    signed = data[:start] + b"}"
+    if not hmac.compare_digest(_mac(signed, key), data[start + len(_MAC_OPEN):len(data) - len(_MAC_CLOSE)]):
+        return None
+    return signed
 
 
 def _decode_sensor(o: dict, p: str) -> Sensor:

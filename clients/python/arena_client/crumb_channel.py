@@ -15,7 +15,7 @@ from typing import Dict, List, Sequence, Set
 from . import codec
 from .client import Client
 from .errors import ClientError, DecodeError
-from .messages import Crumb, CrumbDatagram, DatagramId, Sensor
+from .messages import MAX_UNSIGNED_DATAGRAM_BYTES, Crumb, CrumbDatagram, DatagramId, Sensor
 
 
 @dataclass
@@ -29,20 +29,31 @@ class CrumbStats:
     malformed: int = 0  # too long, not JSON, another type or version, bad fields: dropped
     foreign: int = 0  # datagrams of another run: ignored
     fetched: int = 0  # datagrams that came by TCP (fetch) instead
+    unauthenticated: int = 0  # payloads without a valid mac under the run's crumb key: dropped
+    disputed: int = 0  # ids received with two different copies: the server's copy is fetched
+    held_dropped: int = 0  # unannounced datagrams dropped to stay under MAX_HELD_DATAGRAMS
+
+
+MAX_HELD_DATAGRAMS = 4096
+"""Received datagrams an inbox holds at most before they are announced; beyond it the smallest id is dropped."""
 
 
 class CrumbChannel:
     """Sends crumb lists as broadcast datagrams and receives everyone's (the sender's own included).
 
     Binds 0.0.0.0:`port` with SO_REUSEADDR and SO_BROADCAST (so every controller on the host shares the port) and
-    sends to `broadcast_address`:`port`; datagrams whose run is not `run` are ignored.  Raises ClientError when
+    sends to `broadcast_address`:`port`, signing with `crumb_key` (welcome's); datagrams without a valid mac are
+    dropped and those whose run is not `run` ignored.  Raises ClientError when the key is not 64 hex digits or
     the port cannot be bound.
     """
 
-    def __init__(self, port: int, broadcast_address: str, run: str):
+    def __init__(self, port: int, broadcast_address: str, run: str, crumb_key: str):
+        if not codec.is_crumb_key(crumb_key):
+            raise ClientError(None, "crumb channel: the crumb key is not 64 hex digits (a server older than 1.1?)")
         self.port = port
         self.address = broadcast_address
         self.run = run
+        self.crumb_key = crumb_key
         self.stats = CrumbStats()
         self._next_seq = 0
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -57,8 +68,8 @@ class CrumbChannel:
 
     @classmethod
     def for_client(cls, client: Client) -> "CrumbChannel":
-        """The channel the server's hello names."""
-        return cls(client.hello.crumb_port, client.hello.crumb_address, client.hello.run)
+        """The channel the server's hello names, signed with the key from its welcome."""
+        return cls(client.hello.crumb_port, client.hello.crumb_address, client.hello.run, client.welcome.crumb_key)
 
     @property
     def next_seq(self) -> int:
@@ -68,10 +79,10 @@ class CrumbChannel:
     def broadcast(self, sender: int, crumbs: Sequence[Crumb]) -> List[CrumbDatagram]:
         """Broadcasts a crumb list, chunked into datagrams of at most 1400 bytes; returns the datagrams sent
         (attach them to the demand in lockstep).  An empty list sends nothing."""
-        datagrams = codec.chunk_crumbs(self.run, sender, self._next_seq, list(crumbs))
+        datagrams = codec.chunk_crumbs(self.run, sender, self._next_seq, list(crumbs), MAX_UNSIGNED_DATAGRAM_BYTES)
         self._next_seq = (self._next_seq + len(datagrams)) & 0xFFFFFFFF
         for d in datagrams:
-            data = codec.encode_datagram(d).encode("utf-8")
+            data = codec.sign_datagram(codec.encode_datagram(d), self.crumb_key)
             # a lost datagram is no error: lockstep runs fetch it, realtime runs live with it
             try:
                 self._sock.sendto(data, (self.address, self.port))
@@ -91,8 +102,12 @@ class CrumbChannel:
                 break
             except OSError:
                 break
+            signed = codec.verify_datagram(data, self.crumb_key)
+            if signed is None:
+                self.stats.unauthenticated += 1
+                continue
             try:
-                d = codec.decode_datagram(data)
+                d = codec.decode_datagram(signed)
             except DecodeError:
                 self.stats.malformed += 1
                 continue
@@ -133,19 +148,35 @@ class CrumbInbox:
     behaviour when ``crumbs_due`` names an id twice); with a well-behaved server the two behave the same.
     """
 
-    def __init__(self, channel: CrumbChannel, client: Client, straggler_wait_s: float = 0.05):
+    def __init__(self, channel: CrumbChannel, client: Client, straggler_wait_s: float = 0.05,
+                 max_held: int = MAX_HELD_DATAGRAMS):
         self.channel = channel
         self.client = client
         self.straggler_wait_s = straggler_wait_s
+        self.max_held = max_held
         self._held: Dict[DatagramId, CrumbDatagram] = {}
+        self._disputed: Set[DatagramId] = set()  # lockstep: held, but a different copy came too
         self._last_tick = -1
         self._last: List[CrumbDatagram] = []
         self._applied: Set[DatagramId] = set()
 
     def _absorb(self) -> None:
         for d in self.channel.drain():
-            if d.id not in self._applied:
-                self._held.setdefault(d.id, d)
+            if d.id in self._applied:
+                continue
+            held = self._held.get(d.id)
+            if held is not None:
+                # two versions of one id: only the owner's copy, which the server holds, may win
+                if held != d and d.id not in self._disputed:
+                    self._disputed.add(d.id)
+                    self.channel.stats.disputed += 1
+                continue
+            if len(self._held) >= self.max_held:
+                smallest = min(self._held)
+                del self._held[smallest]
+                self._disputed.discard(smallest)
+                self.channel.stats.held_dropped += 1
+            self._held[d.id] = d
 
     def collect(self, sensor: Sensor) -> List[CrumbDatagram]:
         """The datagrams to apply before handling this sensor message.
@@ -162,6 +193,7 @@ class CrumbInbox:
             self._last = [self._held[k] for k in sorted(self._held)]
             self._applied.update(self._held)
             self._held.clear()
+            self._disputed.clear()
             return self._last
         # lockstep: exactly the announced datagrams, in the announced order; one already applied (announced
         # twice) is a duplicate and is dropped (PROTOCOL.md section 9)
@@ -172,7 +204,7 @@ class CrumbInbox:
                 due.append(i)
 
         def missing() -> List[DatagramId]:
-            return [i for i in due if i not in self._held]
+            return [i for i in due if i not in self._held or i in self._disputed]
 
         # loopback UDP is fast: wait a little for stragglers before asking the server
         give_up = time.monotonic() + self.straggler_wait_s
@@ -189,8 +221,10 @@ class CrumbInbox:
                 self.channel.stats.fetched += 1
                 self.channel.stats.datagrams_received += 1
                 self.channel.stats.crumbs_received += len(d.crumbs)
-                self._held.setdefault(d.id, d)
+                self._disputed.discard(d.id)
+                self._held[d.id] = d
             lost = missing()
         self._last = [self._held.pop(i) for i in due]
         self._applied.update(due)
+        self._disputed.difference_update(due)
         return self._last

@@ -1,4 +1,4 @@
-"""Every message of the Arena wire protocol 1.0 as a dataclass whose fields carry the wire names (PROTOCOL.md).
+"""Every message of the Arena wire protocol 1.1 as a dataclass whose fields carry the wire names (PROTOCOL.md).
 
 Units are SI and radians; angles are counter-clockwise (left) positive.  Optional wire fields are ``None`` when
 absent (a JSON ``null`` means the same).  ``to_wire()`` gives the message as a JSON-ready dict in the field order
@@ -12,13 +12,16 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple, Union
 from .errors import ErrorCode
 
 # the shared constants below are copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
-VERSION = "1.0"
+VERSION = "1.1"
 """The protocol version this package speaks, as sent in ``join``."""
 VERSION_MAJOR = 1
-VERSION_MINOR = 0
+VERSION_MINOR = 1
 MAX_LINE_BYTES = 65536
 """Longest line, in bytes, excluding the terminating "\\n" (or "\\r\\n")."""
 MAX_DATAGRAM_BYTES = 1400
+CRUMB_KEY_BYTES = 32  # welcome's crumb_key is their 64 hex digits
+MAC_FIELD_BYTES = 73  # ',"mac":"' + 64 hex digits + '"', inserted before a datagram's closing brace
+MAX_UNSIGNED_DATAGRAM_BYTES = MAX_DATAGRAM_BYTES - MAC_FIELD_BYTES  # senders chunk to this
 """Largest crumb datagram, in bytes of JSON text, that senders produce and receivers accept."""
 DATAGRAM_VERSION = 1
 """Version of the datagram format, sent as "v"."""
@@ -110,11 +113,15 @@ class Welcome:
     tick: int
     run: str
     deadline_s: float
+    crumb_key: str = ""  # 64 hex digits that sign crumb datagrams (PROTOCOL.md section 9); "" when absent
     type: str = "welcome"
 
     def to_wire(self) -> Dict[str, Any]:
-        return {"type": "welcome", "robots": list(self.robots), "mode": self.mode, "tick": self.tick,
-                "run": self.run, "deadline_s": float(self.deadline_s)}
+        w = {"type": "welcome", "robots": list(self.robots), "mode": self.mode, "tick": self.tick,
+             "run": self.run, "deadline_s": float(self.deadline_s)}
+        if self.crumb_key:
+            w["crumb_key"] = self.crumb_key
+        return w
 
 
 @dataclass

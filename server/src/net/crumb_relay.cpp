@@ -6,8 +6,10 @@
 
 namespace arena::net {
 
-CrumbRelay::CrumbRelay(std::string run_id, size_t max_stored)
-    : run_id_(std::move(run_id)), max_stored_(std::max<size_t>(1, max_stored)) {}
+CrumbRelay::CrumbRelay(std::string run_id, size_t max_stored, std::string crumb_key)
+    : run_id_(std::move(run_id)),
+      max_stored_(std::max<size_t>(1, max_stored)),
+      crumb_key_(crumb_key.empty() ? protocol::NewCrumbKey() : std::move(crumb_key)) {}
 
 void CrumbRelay::Expire(double now_s, double lifetime_s) {
   now_s_ = now_s;
@@ -30,7 +32,13 @@ void CrumbRelay::Forget(const protocol::DatagramId& id) {
 }
 
 void CrumbRelay::Hear(std::string_view payload) {
-  auto decoded = protocol::DecodeDatagram(payload);
+  // only joined clients hold the key: anything else on the port is dropped unread
+  const auto signed_text = protocol::VerifyDatagram(payload, crumb_key_);
+  if (!signed_text) {
+    ++stats_.unauthenticated;
+    return;
+  }
+  auto decoded = protocol::DecodeDatagram(*signed_text);
   if (!decoded) {
     ++stats_.malformed;
   } else if (decoded.value().run != run_id_) {
@@ -43,13 +51,16 @@ void CrumbRelay::Hear(std::string_view payload) {
 
 void CrumbRelay::Announce(int robot, std::vector<protocol::CrumbDatagram> copies) {
   for (auto& datagram : copies) {
-    // each id is announced once, and an id means one datagram: the first version kept
+    // each id is announced once, by its owner, whose copy is the datagram: a different one
+    // heard by UDP (sent by another holder of the key) is forgotten
     const auto id = protocol::IdOf(datagram);
-    const auto stored = store_.find(id);
-    if (datagram.run != run_id_ || datagram.sender != robot || announced_.count(id) ||
-        (stored != store_.end() && !(stored->second.datagram == datagram))) {
+    if (datagram.run != run_id_ || datagram.sender != robot || announced_.count(id)) {
       ++stats_.rejected_copies;
       continue;
+    }
+    if (const auto stored = store_.find(id); stored != store_.end() && !(stored->second.datagram == datagram)) {
+      Forget(id);
+      ++stats_.overruled;
     }
     announced_.insert(id);
     due_next_.push_back(id);

@@ -21,9 +21,11 @@ namespace arena::net {
 struct CrumbStats {
   uint64_t datagrams_heard = 0;  ///< well-formed datagrams of this run heard on UDP
   uint64_t crumbs = 0;           ///< crumbs in the stored datagrams
-  uint64_t malformed = 0;        ///< UDP payloads that did not decode
+  uint64_t unauthenticated = 0;  ///< UDP payloads without a valid mac under the run's crumb key
+  uint64_t malformed = 0;        ///< signed UDP payloads that did not decode
   uint64_t foreign = 0;          ///< datagrams of another run
-  uint64_t rejected_copies = 0;  ///< announced copies refused (wrong run or sender, announced twice, differs)
+  uint64_t rejected_copies = 0;  ///< announced copies refused (wrong run or sender, announced twice)
+  uint64_t overruled = 0;        ///< datagrams heard by UDP replaced by the owner's different announced copy
   uint64_t fetches = 0;          ///< fetch requests answered
   uint64_t expired = 0;          ///< datagrams forgotten once their crumbs had evaporated
   uint64_t evicted = 0;          ///< datagrams forgotten, oldest first, to stay under the cap
@@ -34,16 +36,20 @@ inline constexpr size_t kMaxStoredDatagrams = 16384;
 
 class CrumbRelay {
  public:
-  explicit CrumbRelay(std::string run_id, size_t max_stored = kMaxStoredDatagrams);
+  /// A relay for run_id whose datagrams are signed with crumb_key (64 hex digits; NewCrumbKey() when empty).
+  explicit CrumbRelay(std::string run_id, size_t max_stored = kMaxStoredDatagrams, std::string crumb_key = {});
+
+  /// The run's secret crumb key, given to joined clients only (in welcome).
+  const std::string& crumb_key() const { return crumb_key_; }
 
   /// Forgets the datagrams whose crumbs, and arrival, are more than lifetime_s older than now_s.
   void Expire(double now_s, double lifetime_s);
 
-  /// Takes one UDP payload: stored if it is a well-formed datagram of this run, else counted.
+  /// Takes one UDP payload: stored if it is a well-formed datagram of this run signed with the crumb key, else counted.
   void Hear(std::string_view payload);
 
-  /// Takes the copies a lockstep demand of robot announces: each becomes due next tick
-  /// unless it names another run or sender, was announced before, or differs from the copy kept.
+  /// Takes the copies a lockstep demand of robot announces: each becomes due next tick unless it names
+  /// another run or sender or was announced before; it replaces a different copy heard by UDP.
   void Announce(int robot, std::vector<protocol::CrumbDatagram> copies);
 
   /// Makes the datagrams announced since the last call due, in canonical (id) order.
@@ -72,6 +78,7 @@ class CrumbRelay {
   };
   std::string run_id_;
   size_t max_stored_;
+  std::string crumb_key_;
   double now_s_ = 0.0;
   std::map<protocol::DatagramId, Kept> store_;
   std::list<protocol::DatagramId> arrivals_;              // oldest first: the order crumbs are drawn and evicted in

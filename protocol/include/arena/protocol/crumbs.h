@@ -4,6 +4,7 @@
 #include <compare>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,6 +13,15 @@
 #include "arena/protocol/error.h"
 
 namespace arena::protocol {
+
+/// Bytes of a crumb key (welcome's crumb_key is their 64 lowercase hex digits).
+inline constexpr std::size_t kCrumbKeyBytes = 32;
+
+/// Bytes a signature adds to a datagram: `,"mac":"` then 64 hex digits then `"`, before the closing brace.
+inline constexpr std::size_t kMacFieldBytes = 73;
+
+/// Largest unsigned datagram that a signature still keeps within kMaxDatagramBytes; senders chunk to it.
+inline constexpr std::size_t kMaxUnsignedDatagramBytes = kMaxDatagramBytes - kMacFieldBytes;
 
 /// One landmark in localization space (paper, section 4): a pose estimate and when it was recorded.
 struct Crumb {
@@ -56,5 +66,17 @@ std::string EncodeDatagram(const CrumbDatagram& datagram);
 
 /// Decodes one received datagram; fails with line_too_long (over kMaxDatagramBytes), malformed_json, unknown_type ("type" is not "crumbs"), version_mismatch ("v" is not 1), missing_field or bad_field (e.g. a non-finite number).
 DecodeResult<CrumbDatagram> DecodeDatagram(std::string_view text);
+
+/// Draws a fresh per-run crumb key from std::random_device (not a simulation draw), as 64 lowercase hex digits.
+std::string NewCrumbKey();
+
+/// True when key_hex is exactly 64 hex digits, the form of welcome's crumb_key.
+bool IsCrumbKey(std::string_view key_hex);
+
+/// Signs an encoded datagram (a JSON object ending in "}"): inserts `,"mac":"<hex>"` before the closing brace, where hex is the lowercase HMAC-SHA256 of text under the key's 32 bytes; throws std::invalid_argument on a bad key or text.
+std::string SignDatagram(std::string_view text, std::string_view key_hex);
+
+/// The text that was signed when received ends in a mac field holding its HMAC-SHA256 under key_hex; std::nullopt otherwise (missing, malformed or wrong mac, bad key).
+std::optional<std::string> VerifyDatagram(std::string_view received, std::string_view key_hex);
 
 }  // namespace arena::protocol

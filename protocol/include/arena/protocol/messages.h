@@ -73,6 +73,7 @@ struct Welcome {
   std::int64_t tick = 0;    ///< current tick
   std::string run;
   double deadline_s = 0.0;  ///< lockstep per-tick deadline, wall seconds; 0 in realtime
+  std::string crumb_key;    ///< 64 hex digits that sign crumb datagrams (PROTOCOL.md, section 9); "" when absent
 
   friend bool operator==(const Welcome&, const Welcome&) = default;
 };

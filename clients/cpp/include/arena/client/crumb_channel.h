@@ -17,13 +17,19 @@ struct CrumbStats {
   uint64_t datagrams_sent = 0, crumbs_sent = 0;
   uint64_t datagrams_received = 0, crumbs_received = 0;
   uint64_t malformed = 0, foreign = 0, fetched = 0;
+  uint64_t unauthenticated = 0;  ///< payloads without a valid mac under the run's crumb key: dropped
+  uint64_t disputed = 0;         ///< ids received with two different copies: the server's copy is fetched
+  uint64_t held_dropped = 0;     ///< unannounced datagrams dropped to stay under kMaxHeldDatagrams
 };
+
+/// Received datagrams an inbox holds at most before they are announced; beyond it the smallest id is dropped.
+inline constexpr size_t kMaxHeldDatagrams = 4096;
 
 class CrumbChannel {
  public:
-  /// Binds 0.0.0.0:port (SO_REUSEADDR, so every controller on the host shares it) and
-  /// sends to broadcast_address:port; datagrams of other runs are ignored. Throws ClientError.
-  CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run);
+  /// Binds 0.0.0.0:port (SO_REUSEADDR, so every controller on the host shares it) and sends to
+  /// broadcast_address:port, signing with crumb_key; unsigned datagrams and other runs' are dropped. Throws ClientError.
+  CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run, std::string crumb_key);
   ~CrumbChannel();
   CrumbChannel(const CrumbChannel&) = delete;
   CrumbChannel& operator=(const CrumbChannel&) = delete;
@@ -46,6 +52,7 @@ class CrumbChannel {
   uint16_t port_;
   std::string address_;
   std::string run_;
+  std::string crumb_key_;
   uint32_t next_seq_ = 0;
   CrumbStats stats_;
 };
@@ -56,7 +63,8 @@ class CrumbChannel {
 /// process: the sensor messages of one tick (several robots) all get that tick's datagrams.
 class CrumbInbox {
  public:
-  CrumbInbox(CrumbChannel& channel, Client& client) : channel_(channel), client_(client) {}
+  CrumbInbox(CrumbChannel& channel, Client& client, size_t max_held = kMaxHeldDatagrams)
+      : channel_(channel), client_(client), max_held_(max_held) {}
 
   /// The datagrams to apply before handling this sensor message.
   std::vector<protocol::CrumbDatagram> Collect(const protocol::Sensor& sensor);
@@ -65,7 +73,9 @@ class CrumbInbox {
   void Absorb();
   CrumbChannel& channel_;
   Client& client_;
+  size_t max_held_;
   std::map<protocol::DatagramId, protocol::CrumbDatagram> held_;
+  std::set<protocol::DatagramId> disputed_;  // lockstep: held, but a different copy came too
   std::set<protocol::DatagramId> applied_;  // lockstep: each datagram is applied once
   int64_t last_tick_ = -1;
   std::vector<protocol::CrumbDatagram> last_;
