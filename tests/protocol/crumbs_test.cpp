@@ -263,5 +263,34 @@ TEST(DatagramId, OrdersBySenderThenSeq) {
   EXPECT_EQ(ids, (std::vector<DatagramId>{{0, 100}, {1, 3}, {1, 9}, {2, 0}, {2, 1}}));
 }
 
+TEST(CrumbMac, KeysAreFreshAndSignaturesBindTheKeyAndEveryByte) {
+  const std::string a = NewCrumbKey(), b = NewCrumbKey();
+  EXPECT_TRUE(IsCrumbKey(a));
+  EXPECT_NE(a, b) << "each run draws its own key";
+  CrumbDatagram d{"run", 1, 5, 0, 1, {{1.5, 2.5, 0.25, 3.0}}};
+  const std::string text = EncodeDatagram(d);
+  const std::string sent = SignDatagram(text, a);
+  EXPECT_EQ(sent.size(), text.size() + kMacFieldBytes);
+  EXPECT_EQ(VerifyDatagram(sent, a), text);
+  EXPECT_EQ(DecodeDatagram(sent).value(), d) << "receivers that ignore the mac still read the datagram";
+  EXPECT_FALSE(VerifyDatagram(sent, b));
+  EXPECT_FALSE(VerifyDatagram(text, a)) << "unsigned";
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    std::string changed = sent;
+    changed[i] = changed[i] == '0' ? '1' : '0';
+    EXPECT_FALSE(VerifyDatagram(changed, a)) << "byte " << i;
+  }
+  EXPECT_FALSE(VerifyDatagram(sent.substr(0, sent.size() - 1), a));
+  EXPECT_THROW(SignDatagram(text, "abc"), std::invalid_argument);
+  EXPECT_THROW(SignDatagram("[1]", a), std::invalid_argument);
+}
+
+TEST(CrumbMac, SignedChunksStayWithinTheDatagramLimit) {
+  std::vector<Crumb> crumbs(500, Crumb{-123.456789012345, 98.7654321098765, -3.14159265358979, 12345.6789012345});
+  const std::string key = NewCrumbKey();
+  for (const auto& d : ChunkCrumbs("20240513-101500-4f2a", 99999, 4294967000u, crumbs, kMaxUnsignedDatagramBytes))
+    EXPECT_LE(SignDatagram(EncodeDatagram(d), key).size(), kMaxDatagramBytes);
+}
+
 }  // namespace
 }  // namespace arena::protocol

@@ -123,6 +123,17 @@ TEST(Golden, EveryCase) {
       EXPECT_EQ(line.size(), c["length"].get<std::size_t>());
     }
 
+    if (c.contains("key")) {
+      // section 9: the mac verifies under the run's key exactly when the case says so
+      const std::string key = c["key"].get<std::string>();
+      const auto verified = VerifyDatagram(line, key);
+      EXPECT_EQ(verified.has_value(), c.at("authentic").get<bool>());
+      if (c.contains("signs")) {
+        EXPECT_EQ(SignDatagram(c["signs"].get<std::string>(), key), line);
+        EXPECT_EQ(verified.value_or(""), c["signs"].get<std::string>());
+      }
+    }
+
     const std::string expect = c.at("expect").get<std::string>();
     const Outcome o = DecodeCase(direction, line);
     if (expect == "ok") {

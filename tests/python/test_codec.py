@@ -47,6 +47,22 @@ def test_cases_file_is_format_1():
     assert len(names) == len(set(names)) and len(names) > 100
 
 
+@pytest.mark.parametrize("case", [c for c in CASES["cases"] if "key" in c], ids=lambda c: c["name"])
+def test_golden_mac(case):
+    """Section 9: the mac verifies under the run's key exactly when the case says so; signing is byte-exact."""
+    line = case_line(case)
+    verified = codec.verify_datagram(line, case["key"])
+    assert (verified is not None) == case["authentic"]
+    if "signs" in case:
+        assert codec.sign_datagram(case["signs"], case["key"]) == line.encode("utf-8")
+        assert verified == case["signs"].encode("utf-8")
+
+
+def test_golden_mac_cases_exist():
+    cases = [c for c in CASES["cases"] if "key" in c]
+    assert any(c["authentic"] and "signs" in c for c in cases) and any(not c["authentic"] for c in cases)
+
+
 @pytest.mark.parametrize("case", CASES["cases"], ids=lambda c: c["name"])
 def test_golden_case(case):
     line = case_line(case)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import socket
 import subprocess
+import time
 
 import pytest
 
@@ -161,6 +162,45 @@ def test_inbox_applies_announced_datagrams_and_fetches_lost_ones(server):
         s2b = b.next_sensor(5.0)
         assert s2b.crumbs_due == [] and inbox_b.collect(s2b) == []
     finally:
+        ch_a.close()
+        ch_b.close()
+        a.close()
+        b.close()
+
+
+def test_inbox_prefers_the_owners_copy_and_caps_what_it_holds(server):
+    """Another key holder broadcasts its own version of robot 0's next datagram first: robot 1's inbox holds both
+    copies, cannot tell which is the owner's, and fetches the server's (the owner's attached copy). Datagrams that
+    are never announced are held up to the inbox's cap, the smallest ids dropped first (counted)."""
+    a = Client.connect(server.address, robots=[0])
+    b = Client.connect(server.address, robots=[1])
+    ch_a, ch_b, ch_c = CrumbChannel.for_client(a), CrumbChannel.for_client(b), CrumbChannel.for_client(b)
+    inbox_b, small = CrumbInbox(ch_b, b), CrumbInbox(ch_c, b, max_held=3)
+    udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    udp.setsockopt(socket.SOL_SOCKET, socket.SO_BROADCAST, 1)
+    to = (a.hello.crumb_address, a.hello.crumb_port)
+    try:
+        s0a, s0b = a.next_sensor(5.0), b.next_sensor(5.0)
+        fake = codec.chunk_crumbs(a.hello.run, 0, 0, [Crumb(9.0, 9.0, 0.0, 0.0)])[0]
+        udp.sendto(codec.sign_datagram(codec.encode_datagram(fake), b.welcome.crumb_key), to)
+        for seq in range(5):  # robot 5's datagrams: never announced
+            never = codec.chunk_crumbs(a.hello.run, 5, seq, [Crumb(1.0, 1.0, 0.0, 0.0)])[0]
+            udp.sendto(codec.sign_datagram(codec.encode_datagram(never), b.welcome.crumb_key), to)
+        ch_b.wait(1.0)
+        ch_c.wait(1.0)
+        time.sleep(0.1)
+        assert inbox_b.collect(s0b) == [] and small.collect(s0b) == []
+        assert ch_c.stats.held_dropped == 3 and len(small._held) == 3
+        real = ch_a.broadcast(0, [Crumb(2.0, 3.0, 0.5, 0.0)])
+        a.send_demand(0, 0, 0.0, 0.0, real)
+        b.send_demand(1, 0, 0.0, 0.0)
+        s1b = b.next_sensor(5.0)
+        assert s1b.crumbs_due == [real[0].id] == [fake.id]
+        assert inbox_b.collect(s1b) == real
+        assert ch_b.stats.disputed == 1 and ch_b.stats.fetched == 1
+    finally:
+        udp.close()
+        ch_c.close()
         ch_a.close()
         ch_b.close()
         a.close()
