@@ -54,3 +54,26 @@ def test_js_constants_equal_constants_json(node_bin):
     shared = shared_constants()
     assert set(js) <= set(shared), f"controller.js constants not in constants.json: {set(js) - set(shared)}"
     assert js == {name: shared[name] for name in js}
+
+
+def test_js_crumb_mac_matches_the_golden_vectors(node_bin):
+    """clients/js/crumb_mac.js against every case of protocol/examples/cases.json with a key (section 9)."""
+    script = r"""
+const { signDatagram, verifyDatagram } = require(process.argv[1]);
+const cases = JSON.parse(require('fs').readFileSync(process.argv[2], 'utf8')).cases.filter(c => 'key' in c);
+let bad = 0;
+for (const c of cases) {
+  const v = verifyDatagram(Buffer.from(c.line), c.key);
+  if ((v !== null) !== c.authentic) { bad++; console.log('verify', c.name); }
+  if (c.signs !== undefined) {
+    if (!signDatagram(c.signs, c.key).equals(Buffer.from(c.line))) { bad++; console.log('sign', c.name); }
+    if (v === null || !v.equals(Buffer.from(c.signs))) { bad++; console.log('signed text', c.name); }
+  }
+}
+console.log(`${cases.length} cases, ${bad} bad`);
+process.exit(bad || cases.length === 0 ? 1 : 0);
+"""
+    done = subprocess.run([node_bin, "-e", script, str(R.ROOT / "clients" / "js" / "crumb_mac.js"),
+                           str(R.ROOT / "protocol" / "examples" / "cases.json")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "4 cases, 0 bad" in done.stdout
