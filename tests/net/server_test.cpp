@@ -7,6 +7,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -324,6 +325,50 @@ TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
   const json m = Metrics();
   EXPECT_GT(m["crumb_channel"]["datagrams_heard"].get<int>(), 0) << "the server heard them on UDP";
   EXPECT_EQ(m["crumb_channel"]["crumbs"], 300);
+}
+
+TEST_F(ServerTest, InboxPrefersTheOwnersCopyAndCapsWhatItHolds) {
+  // another key holder broadcasts its version of robot 0's next datagram first: robot 1's inbox holds
+  // two copies, cannot tell the owner's, and fetches the server's; never-announced ones stay capped
+  auto server = Start(2, {"--wait-for", "2", "--time-limit", "1"});
+  client::Client a({"127.0.0.1", server.port(), "owner", {0}, 1});
+  client::Client b({"127.0.0.1", server.port(), "listener", {1}, 1});
+  auto channel = [](const client::Client& c) {
+    return std::make_unique<client::CrumbChannel>(uint16_t(c.hello().crumb_port), c.hello().crumb_address,
+                                                  c.hello().run, c.welcome().crumb_key);
+  };
+  auto ch_a = channel(a), ch_b = channel(b), ch_c = channel(b);
+  client::CrumbInbox inbox(*ch_b, b), small(*ch_c, b, 3);
+  const auto s0a = a.NextSensor(5.0);
+  const auto s0b = b.NextSensor(5.0);
+  ASSERT_TRUE(s0a && s0b);
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  const int one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(server.udp());
+  inet_pton(AF_INET, "127.255.255.255", &to.sin_addr);  // every socket on the port gets a broadcast
+  auto send = [&](const protocol::CrumbDatagram& d) {
+    const std::string text = protocol::SignDatagram(protocol::EncodeDatagram(d), b.welcome().crumb_key);
+    ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+  };
+  send({server.run(), 0, 0, 0, 1, {{9.0, 9.0, 0.0, 0.0}}});
+  for (uint32_t seq = 0; seq < 5; ++seq) send({server.run(), 5, seq, 0, 1, {{1.0, 1.0, 0.0, 0.0}}});
+  ::close(fd);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(inbox.Collect(*s0b).empty());
+  EXPECT_TRUE(small.Collect(*s0b).empty());
+  EXPECT_EQ(ch_c->stats().held_dropped, 3u);
+  const auto real = ch_a->Broadcast(0, {{2.0, 3.0, 0.5, 0.0}});
+  a.SendDemand(0, s0a->tick, 0, 0, real);
+  b.SendDemand(1, s0b->tick, 0, 0);
+  const auto s1b = b.NextSensor(5.0);
+  ASSERT_TRUE(s1b && s1b->crumbs_due);
+  EXPECT_EQ(*s1b->crumbs_due, (std::vector<protocol::DatagramId>{{0, 0}}));
+  EXPECT_EQ(inbox.Collect(*s1b), real);
+  EXPECT_EQ(ch_b->stats().disputed, 1u);
+  EXPECT_EQ(ch_b->stats().fetched, 1u);
 }
 
 TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
