@@ -47,8 +47,8 @@ std::string Mac(std::string_view text, std::string_view key_hex) {
   const auto key = KeyBytes(key_hex);
   std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
   unsigned int length = 0;
-  if (!HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()),
-            reinterpret_cast<const unsigned char*>(text.data()), text.size(), digest.data(), &length)) {
+  if (!HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), reinterpret_cast<const unsigned char*>(text.data()),
+            text.size(), digest.data(), &length)) {
     throw std::runtime_error("HMAC-SHA256 failed");
   }
   return ToHex(digest.data(), length);

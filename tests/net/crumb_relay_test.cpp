@@ -26,7 +26,7 @@ TEST(CrumbRelay, StoresDatagramsOfItsRunAndCountsTheRest) {
   relay.Hear(Signed(relay, Datagram("other", 0, 1)));
   relay.Hear(protocol::SignDatagram("{not json}", relay.crumb_key()));
   relay.Hear(protocol::EncodeDatagram(Datagram("run1", 0, 2)));  // unsigned
-  relay.Hear(Signed(relay, Datagram("run1", 0, 0)));  // a second copy is heard, kept once
+  relay.Hear(Signed(relay, Datagram("run1", 0, 0)));             // a second copy is heard, kept once
   EXPECT_EQ(relay.stored(), 1u);
   EXPECT_EQ(relay.stats().datagrams_heard, 2u);
   EXPECT_EQ(relay.stats().foreign, 1u);
@@ -83,8 +83,8 @@ TEST(CrumbRelay, AnnouncedCopiesBecomeDueNextTickInIdOrder) {
 TEST(CrumbRelay, RefusesCopiesThatAreNotTheSendersOwnOrAnnouncedBefore) {
   CrumbRelay relay("r");
   relay.Hear(Signed(relay, Datagram("r", 0, 1, {{5, 5, 0, 0}})));
-  relay.Announce(0, {Datagram("x", 0, 0)});                  // another run
-  relay.Announce(0, {Datagram("r", 3, 0)});                  // another robot's id
+  relay.Announce(0, {Datagram("x", 0, 0)});  // another run
+  relay.Announce(0, {Datagram("r", 3, 0)});  // another robot's id
   relay.Announce(0, {Datagram("r", 0, 2)});
   relay.Announce(0, {Datagram("r", 0, 2)});  // announced twice
   EXPECT_EQ(relay.stats().rejected_copies, 3u);
@@ -141,8 +141,7 @@ TEST(CrumbRelay, DatagramsAreForgottenWithTheirCrumbs) {
 
 TEST(CrumbRelay, AtItsCapTheOldestDatagramMakesRoom) {
   CrumbRelay relay("r", 3);
-  for (uint32_t seq = 0; seq < 5; ++seq)
-    relay.Hear(Signed(relay, Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
+  for (uint32_t seq = 0; seq < 5; ++seq) relay.Hear(Signed(relay, Datagram("r", 1, seq, {{double(seq), 0, 0, 1e9}})));
   EXPECT_EQ(relay.stored(), 3u);
   EXPECT_EQ(relay.stats().evicted, 2u);
   EXPECT_TRUE(relay.Fetch(std::vector<DatagramId>{{1, 1}}).items.empty());

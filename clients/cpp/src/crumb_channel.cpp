@@ -13,8 +13,7 @@
 
 namespace arena::client {
 
-CrumbChannel::CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run,
-                           std::string crumb_key)
+CrumbChannel::CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run, std::string crumb_key)
     : port_(port), address_(broadcast_address), run_(std::move(run)), crumb_key_(std::move(crumb_key)) {
   if (!protocol::IsCrumbKey(crumb_key_))
     throw ClientError(std::nullopt, "crumb channel: the crumb key is not 64 hex digits (a server older than 1.1?)");

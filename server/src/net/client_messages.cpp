@@ -27,8 +27,8 @@ void Server::Impl::Handle(Session& s, protocol::Join& join) {
   if (auto refused = registry.Claim(s.id(), join, world, ids))
     return s.SendError(refused->code, std::move(refused->message), false, refused->robot);
   s.SetJoined(join.name, ids);
-  protocol::Welcome w{ids, opt.mode, world.tick(), opt.run_id, opt.mode == Mode::kLockstep ? opt.deadline_s : 0.0,
-                      relay.crumb_key()};
+  protocol::Welcome w{
+      ids, opt.mode, world.tick(), opt.run_id, opt.mode == Mode::kLockstep ? opt.deadline_s : 0.0, relay.crumb_key()};
   s.Send(protocol::Encode(protocol::ServerMessage(w)));
   spdlog::info("session {} ({}) '{}' drives {} robot(s)", s.id(), s.peer(), join.name, ids.size());
   if (!started) {

@@ -28,7 +28,8 @@ inline constexpr size_t kMaxHeldDatagrams = 4096;
 class CrumbChannel {
  public:
   /// Binds 0.0.0.0:port (SO_REUSEADDR, so every controller on the host shares it) and sends to
-  /// broadcast_address:port, signing with crumb_key; unsigned datagrams and other runs' are dropped. Throws ClientError.
+  /// broadcast_address:port, signing with crumb_key; unsigned datagrams and other runs' are dropped. Throws
+  /// ClientError.
   CrumbChannel(uint16_t port, const std::string& broadcast_address, std::string run, std::string crumb_key);
   ~CrumbChannel();
   CrumbChannel(const CrumbChannel&) = delete;
@@ -76,7 +77,7 @@ class CrumbInbox {
   size_t max_held_;
   std::map<protocol::DatagramId, protocol::CrumbDatagram> held_;
   std::set<protocol::DatagramId> disputed_;  // lockstep: held, but a different copy came too
-  std::set<protocol::DatagramId> applied_;  // lockstep: each datagram is applied once
+  std::set<protocol::DatagramId> applied_;   // lockstep: each datagram is applied once
   int64_t last_tick_ = -1;
   std::vector<protocol::CrumbDatagram> last_;
 };
