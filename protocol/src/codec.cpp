@@ -1,5 +1,7 @@
 #include "arena/protocol/codec.h"
 
+#include <simdjson.h>
+
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -7,8 +9,6 @@
 #include <set>
 #include <system_error>
 #include <utility>
-
-#include <simdjson.h>
 
 #include "codec_internal.h"
 #include "json.h"
@@ -29,9 +29,9 @@ using detail::Path;
 namespace {
 
 constexpr std::string_view kErrorCodeNames[] = {
-    "malformed_json", "unknown_type", "missing_field", "bad_field",   "line_too_long",
-    "version_mismatch", "no_such_robot", "robot_taken", "not_joined", "already_joined",
-    "not_owner",      "rate_limited", "server_full",   "stale_tick",  "internal",
+    "malformed_json",   "unknown_type",  "missing_field", "bad_field",  "line_too_long",
+    "version_mismatch", "no_such_robot", "robot_taken",   "not_joined", "already_joined",
+    "not_owner",        "rate_limited",  "server_full",   "stale_tick", "internal",
 };
 static_assert(std::size(kErrorCodeNames) == static_cast<std::size_t>(ErrorCode::kInternal) + 1);
 
@@ -227,9 +227,7 @@ double ReadNonNegative(const Json& value, const Path& path) {
   return d;
 }
 
-std::int64_t ReadTick(const Json& value, const Path& path) {
-  return detail::ReadInt(value, path, 0, INT64_MAX);
-}
+std::int64_t ReadTick(const Json& value, const Path& path) { return detail::ReadInt(value, path, 0, INT64_MAX); }
 
 // the version goes first: a peer of another MAJOR may mean anything by its other fields
 std::string ReadProtocol(const Json& o, const Path& path) {
@@ -452,15 +450,21 @@ bool FastDecodeDemand(std::string_view text, Demand& out) {
   for (const simdjson::dom::key_value_pair member : object) {
     const std::string_view key = member.key;
     unsigned bit = 0;
-    if (key == "type") bit = kType;
-    else if (key == "robot") bit = kRobot;
-    else if (key == "tick") bit = kTick;
-    else if (key == "speed_mps") bit = kSpeed;
-    else if (key == "turn_rate_radps") bit = kTurn;
+    if (key == "type")
+      bit = kType;
+    else if (key == "robot")
+      bit = kRobot;
+    else if (key == "tick")
+      bit = kTick;
+    else if (key == "speed_mps")
+      bit = kSpeed;
+    else if (key == "turn_rate_radps")
+      bit = kTurn;
     // crumbs, even null ones, and nested values are for the general decoder; other unknown fields are ignored
     else if (key == "crumbs" || member.value.is<simdjson::dom::array>() || member.value.is<simdjson::dom::object>())
       return false;
-    else continue;
+    else
+      continue;
     // a repeated field: the general decoder takes the last one
     if ((seen & bit) != 0) return false;
     seen |= bit;
@@ -495,8 +499,8 @@ struct Parsed {
 
 std::optional<DecodeError> ParseLine(std::string_view line, Parsed& parsed) {
   if (line.size() > kMaxLineBytes) {
-    return DecodeError{ErrorCode::kLineTooLong, "line: " + std::to_string(line.size()) +
-                                                    " bytes, the limit is " + std::to_string(kMaxLineBytes)};
+    return DecodeError{ErrorCode::kLineTooLong, "line: " + std::to_string(line.size()) + " bytes, the limit is " +
+                                                    std::to_string(kMaxLineBytes)};
   }
   if (auto error = detail::ParseJson(line, parsed.tree)) return detail::ToDecodeError(*error, error->root_type);
   if (!parsed.tree.is_object()) {

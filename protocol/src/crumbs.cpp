@@ -52,8 +52,8 @@ std::vector<CrumbDatagram> ChunkCrumbs(std::string_view run, int sender, std::ui
     const std::size_t bytes = EncodedCrumbBytes(crumb, scratch);
     if (header_bytes + bytes > max_bytes) {
       throw std::invalid_argument("ChunkCrumbs: max_bytes " + std::to_string(max_bytes) +
-                                  " cannot hold a datagram with one crumb (" +
-                                  std::to_string(header_bytes + bytes) + " bytes)");
+                                  " cannot hold a datagram with one crumb (" + std::to_string(header_bytes + bytes) +
+                                  " bytes)");
     }
     const bool fits = !out.empty() && used + 1 + bytes <= max_bytes;
     if (fits) {
@@ -90,8 +90,7 @@ std::string EncodeDatagram(const CrumbDatagram& datagram) {
 DecodeResult<CrumbDatagram> DecodeDatagram(std::string_view text) {
   try {
     if (text.size() > kMaxDatagramBytes) {
-      return DecodeError{ErrorCode::kLineTooLong, "datagram: " + std::to_string(text.size()) +
-                                                      " bytes, the limit is " +
+      return DecodeError{ErrorCode::kLineTooLong, "datagram: " + std::to_string(text.size()) + " bytes, the limit is " +
                                                       std::to_string(kMaxDatagramBytes)};
     }
     detail::Json tree;

@@ -24,8 +24,7 @@ void LineFramer::Feed(std::string_view bytes) {
     // partial line of max + 1 bytes may still end in "\r\n", so it is kept if its last byte is '\r'
     if (newline == std::string_view::npos) {
       const std::size_t total = partial_.size() + bytes.size();
-      const bool too_long = total > max_line_bytes_ + 1 ||
-                            (total == max_line_bytes_ + 1 && bytes.back() != '\r');
+      const bool too_long = total > max_line_bytes_ + 1 || (total == max_line_bytes_ + 1 && bytes.back() != '\r');
       if (too_long) {
         partial_.clear();
         discarding_ = true;

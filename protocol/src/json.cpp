@@ -1,13 +1,13 @@
 #include "json.h"
 
+#include <simdjson.h>
+
 #include <charconv>
 #include <climits>
 #include <cmath>
 #include <system_error>
 #include <utility>
 #include <vector>
-
-#include <simdjson.h>
 
 namespace arena::protocol::detail {
 
@@ -140,15 +140,22 @@ class TreeBuilder {
 
 std::string_view TypeName(const Json& value) {
   switch (value.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::boolean: return "boolean";
-    case Json::value_t::string: return "string";
-    case Json::value_t::array: return "array";
-    case Json::value_t::object: return "object";
+    case Json::value_t::null:
+      return "null";
+    case Json::value_t::boolean:
+      return "boolean";
+    case Json::value_t::string:
+      return "string";
+    case Json::value_t::array:
+      return "array";
+    case Json::value_t::object:
+      return "object";
     case Json::value_t::number_integer:
     case Json::value_t::number_unsigned:
-    case Json::value_t::number_float: return "number";
-    default: return "something else";
+    case Json::value_t::number_float:
+      return "number";
+    default:
+      return "something else";
   }
 }
 
@@ -192,11 +199,16 @@ Json ToTree(simdjson::dom::element e) {
       const std::int64_t v = e.get_int64().value_unsafe();
       return v >= 0 ? Json(static_cast<std::uint64_t>(v)) : Json(v);
     }
-    case simdjson::dom::element_type::UINT64: return Json(e.get_uint64().value_unsafe());
-    case simdjson::dom::element_type::DOUBLE: return Json(e.get_double().value_unsafe());
-    case simdjson::dom::element_type::STRING: return Json(std::string(e.get_string().value_unsafe()));
-    case simdjson::dom::element_type::BOOL: return Json(e.get_bool().value_unsafe());
-    case simdjson::dom::element_type::NULL_VALUE: break;
+    case simdjson::dom::element_type::UINT64:
+      return Json(e.get_uint64().value_unsafe());
+    case simdjson::dom::element_type::DOUBLE:
+      return Json(e.get_double().value_unsafe());
+    case simdjson::dom::element_type::STRING:
+      return Json(std::string(e.get_string().value_unsafe()));
+    case simdjson::dom::element_type::BOOL:
+      return Json(e.get_bool().value_unsafe());
+    case simdjson::dom::element_type::NULL_VALUE:
+      break;
   }
   return Json(nullptr);
 }
@@ -392,9 +404,7 @@ void ReadDoubles(const Json& value, const Path& path, double* out, std::size_t n
   for (std::size_t i = 0; i < n; ++i) out[i] = ReadDouble(value[i], path.Index(i));
 }
 
-int ReadRobotId(const Json& value, const Path& path) {
-  return static_cast<int>(ReadInt(value, path, 0, INT_MAX));
-}
+int ReadRobotId(const Json& value, const Path& path) { return static_cast<int>(ReadInt(value, path, 0, INT_MAX)); }
 
 DatagramId ReadDatagramId(const Json& value, const Path& path) {
   const Json& pair = ReadArray(value, path);

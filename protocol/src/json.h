@@ -8,12 +8,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "arena/protocol/crumbs.h"
 #include "arena/protocol/error.h"
@@ -43,10 +42,12 @@ struct ParseError {
 /// Parses exactly one JSON value (surrounding whitespace allowed) into out.
 std::optional<ParseError> ParseJson(std::string_view text, Json& out);
 
-/// Parses valid JSON of at most kMaxLineBytes with simdjson (per thread); false when simdjson refuses it or it holds a "-0".
+/// Parses valid JSON of at most kMaxLineBytes with simdjson (per thread); false when simdjson refuses it or it holds a
+/// "-0".
 bool FastParse(std::string_view text, simdjson::dom::element& root);
 
-/// The error a decoder reports for a failed parse: bad_field "<root>.<path>: ..." for an overflowing number, else "<prefix>malformed JSON ...".
+/// The error a decoder reports for a failed parse: bad_field "<root>.<path>: ..." for an overflowing number, else
+/// "<prefix>malformed JSON ...".
 DecodeError ToDecodeError(const ParseError& error, std::string_view root, std::string_view prefix = {});
 
 // writer

@@ -38,7 +38,9 @@ class RawPeer {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
   }
-  void Send(const std::string& line) { ASSERT_EQ(::send(fd_, line.data(), line.size(), MSG_NOSIGNAL), ssize_t(line.size())); }
+  void Send(const std::string& line) {
+    ASSERT_EQ(::send(fd_, line.data(), line.size(), MSG_NOSIGNAL), ssize_t(line.size()));
+  }
   // next line as JSON, or null on close or timeout
   json Next(double timeout_s = 5.0) {
     const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
@@ -99,7 +101,8 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   EXPECT_EQ(hello["crumb_port"], server.udp());
   EXPECT_EQ(hello["run"], server.run());
   EXPECT_EQ(hello["mode"], "lockstep");
-  peer.Send(R"({"type":"join","protocol":"1.0","name":"raw","robots":[1]})" "\n");
+  peer.Send(R"({"type":"join","protocol":"1.0","name":"raw","robots":[1]})"
+            "\n");
   const json welcome = peer.Next();
   ASSERT_EQ(welcome["type"], "welcome");
   EXPECT_EQ(welcome["robots"], json::array({1}));
@@ -115,26 +118,49 @@ TEST_F(ServerTest, EveryBadInputGetsItsTypedErrorAndHarmsNobody) {
   RawPeer a(server.port());
   a.NextOf("hello");
   a.ExpectError("this is not json\n", "malformed_json");
-  a.ExpectError(R"({"type":"dance"})" "\n", "unknown_type");
-  a.ExpectError(R"({"type":"demand","robot":0,"tick":0})" "\n", "missing_field");
-  a.ExpectError(R"({"type":"join","protocol":"1.0","count":"two"})" "\n", "bad_field");
-  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":1,"turn_rate_radps":0})" "\n", "not_joined");
+  a.ExpectError(R"({"type":"dance"})"
+                "\n",
+                "unknown_type");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0})"
+                "\n",
+                "missing_field");
+  a.ExpectError(R"({"type":"join","protocol":"1.0","count":"two"})"
+                "\n",
+                "bad_field");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":1,"turn_rate_radps":0})"
+                "\n",
+                "not_joined");
   a.ExpectError(std::string(70000, 'x') + "\n", "line_too_long");
-  a.ExpectError(R"({"type":"join","protocol":"1.0","robots":[5]})" "\n", "no_such_robot");
-  a.Send(R"({"type":"join","protocol":"1.0","robots":[0]})" "\n");
+  a.ExpectError(R"({"type":"join","protocol":"1.0","robots":[5]})"
+                "\n",
+                "no_such_robot");
+  a.Send(R"({"type":"join","protocol":"1.0","robots":[0]})"
+         "\n");
   ASSERT_EQ(a.NextOf("welcome")["robots"], json::array({0}));
-  a.ExpectError(R"({"type":"join","protocol":"1.0","robots":[1]})" "\n", "already_joined");
-  a.ExpectError(R"({"type":"demand","robot":1,"tick":0,"speed_mps":1,"turn_rate_radps":0})" "\n", "not_owner");
-  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":1e400,"turn_rate_radps":0})" "\n", "bad_field");
-  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":"fast","turn_rate_radps":0})" "\n", "bad_field");
+  a.ExpectError(R"({"type":"join","protocol":"1.0","robots":[1]})"
+                "\n",
+                "already_joined");
+  a.ExpectError(R"({"type":"demand","robot":1,"tick":0,"speed_mps":1,"turn_rate_radps":0})"
+                "\n",
+                "not_owner");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":1e400,"turn_rate_radps":0})"
+                "\n",
+                "bad_field");
+  a.ExpectError(R"({"type":"demand","robot":0,"tick":0,"speed_mps":"fast","turn_rate_radps":0})"
+                "\n",
+                "bad_field");
   // someone else's robot
   RawPeer b(server.port());
   b.NextOf("hello");
-  b.ExpectError(R"({"type":"join","protocol":"1.0","robots":[0]})" "\n", "robot_taken");
+  b.ExpectError(R"({"type":"join","protocol":"1.0","robots":[0]})"
+                "\n",
+                "robot_taken");
   // another MAJOR version: fatal, the connection closes
   RawPeer c(server.port());
   c.NextOf("hello");
-  c.ExpectError(R"({"type":"join","protocol":"2.0","count":1})" "\n", "version_mismatch", true);
+  c.ExpectError(R"({"type":"join","protocol":"2.0","count":1})"
+                "\n",
+                "version_mismatch", true);
   EXPECT_TRUE(c.Next(2.0).is_null()) << "closed after a fatal error";
   // an abrupt disconnect in the middle of a line
   {
@@ -144,11 +170,14 @@ TEST_F(ServerTest, EveryBadInputGetsItsTypedErrorAndHarmsNobody) {
   }
   // a flood: over the rate limit messages are dropped with rate_limited, nothing else happens
   std::string flood;
-  for (int i = 0; i < 3000; ++i) flood += R"({"type":"report","robot":0,"values":{"x":1}})" "\n";
+  for (int i = 0; i < 3000; ++i)
+    flood += R"({"type":"report","robot":0,"values":{"x":1}})"
+             "\n";
   a.Send(flood);
   EXPECT_EQ(a.NextOf("error")["code"], "rate_limited");
   // the server is fine: b takes the free robot, the run starts and ends normally
-  b.Send(R"({"type":"join","protocol":"1.0","robots":[1]})" "\n");
+  b.Send(R"({"type":"join","protocol":"1.0","robots":[1]})"
+         "\n");
   EXPECT_EQ(b.NextOf("welcome")["robots"], json::array({1}));
   const json s = b.NextOf("sensor");
   ASSERT_FALSE(s.is_null());
@@ -270,7 +299,8 @@ TEST_F(ServerTest, AClientThatStopsReadingLosesOnlyItsOwnStaleMessages) {
                       "[position, compass, odometry, sonar, laser, regions, landmarks]");
   RawPeer lazy(server.port(), 4096);
   lazy.NextOf("hello");
-  lazy.Send(R"({"type":"join","protocol":"1.0","robots":[0,1,2,3,4,5,6,7]})" "\n");
+  lazy.Send(R"({"type":"join","protocol":"1.0","robots":[0,1,2,3,4,5,6,7]})"
+            "\n");
   ASSERT_FALSE(lazy.NextOf("welcome").is_null());
   client::Client reader({"127.0.0.1", server.port(), "reader", {8}, 1});
   const auto start = Clock::now();
@@ -290,7 +320,7 @@ TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
   std::thread other([&] {
     client::Client c({"127.0.0.1", server.port(), "listener", {1}, 1});
     client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run,
-                                       c.welcome().crumb_key);
+                                 c.welcome().crumb_key);
     client::CrumbInbox inbox(channel, c);
     size_t received = 0;
     while (auto s = c.NextSensor(5.0)) {
@@ -301,7 +331,7 @@ TEST_F(ServerTest, CrumbsCrossTheUdpChannelAndLockstepAnnouncesThem) {
   });
   client::Client c({"127.0.0.1", server.port(), "sender", {0}, 1});
   client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run,
-                                       c.welcome().crumb_key);
+                               c.welcome().crumb_key);
   client::CrumbInbox inbox(channel, c);
   std::vector<protocol::Crumb> crumbs;
   for (int i = 0; i < 300; ++i) crumbs.push_back({i * 0.1, 1.0, 0.5, i * 0.1});
@@ -390,7 +420,7 @@ TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
   send(protocol::SignDatagram("{garbage}", key));
   send(protocol::SignDatagram(std::string(5000, '{') + "}", key));
   send(protocol::SignDatagram(foreign, key));
-  send(foreign);  // unsigned
+  send(foreign);                                                // unsigned
   send(protocol::SignDatagram(foreign, std::string(64, '0')));  // signed with another key
   ::close(fd);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -402,7 +432,6 @@ TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
   EXPECT_EQ(m["crumb_channel"]["unauthenticated_dropped"], 2);
 }
 
-
 TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
   // three robots announce 30 full datagrams each in one tick; a fourth controller hears no UDP
   // at all and must fetch all 90, more than one 64 KB reply holds
@@ -412,7 +441,7 @@ TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
     senders.emplace_back([&, robot] {
       client::Client c({"127.0.0.1", server.port(), "sender", {robot}, 1});
       client::CrumbChannel channel(uint16_t(c.hello().crumb_port), c.hello().crumb_address, c.hello().run,
-                                       c.welcome().crumb_key);
+                                   c.welcome().crumb_key);
       client::CrumbInbox inbox(channel, c);
       std::vector<protocol::Crumb> crumbs;
       for (int i = 0; i < 600; ++i) crumbs.push_back({robot + i * 0.0123456789, 1.0 / (i + 1), 0.5, i * 0.1});
@@ -424,7 +453,8 @@ TEST_F(ServerTest, FetchRepliesFitInALineAndClientsAskAgainForTheRest) {
       }
     });
   client::Client deaf({"127.0.0.1", server.port(), "deaf", {3}, 1});
-  client::CrumbChannel elsewhere(0, "127.255.255.255", deaf.hello().run, deaf.welcome().crumb_key);  // another port: hears nothing
+  client::CrumbChannel elsewhere(0, "127.255.255.255", deaf.hello().run,
+                                 deaf.welcome().crumb_key);  // another port: hears nothing
   client::CrumbInbox inbox(elsewhere, deaf);
   size_t datagrams = 0;
   while (auto s = deaf.NextSensor(5.0)) {
@@ -450,14 +480,19 @@ TEST_F(ServerTest, ReportNamesPerRobotAreCappedAndMetricsAreReplacedWhole) {
   auto server = Start(1, {"--wait-for", "1", "--deadline", "30"});
   RawPeer peer(server.port());
   peer.NextOf("hello");
-  peer.Send(R"({"type":"join","protocol":"1.0","robots":[0]})" "\n");
+  peer.Send(R"({"type":"join","protocol":"1.0","robots":[0]})"
+            "\n");
   ASSERT_FALSE(peer.NextOf("welcome").is_null());
   std::string report = R"({"type":"report","robot":0,"values":{)";
-  for (int i = 0; i < 70; ++i) report += std::string(i ? "," : "") + "\"name" + std::string(i < 10 ? "0" : "") + std::to_string(i) + "\":" + std::to_string(i);
+  for (int i = 0; i < 70; ++i)
+    report += std::string(i ? "," : "") + "\"name" + std::string(i < 10 ? "0" : "") + std::to_string(i) +
+              "\":" + std::to_string(i);
   report += "}}\n";
   peer.ExpectError(report, "bad_field");
   // known names still update; new ones are refused again
-  peer.ExpectError(R"({"type":"report","robot":0,"values":{"name00":7,"extra":1}})" "\n", "bad_field");
+  peer.ExpectError(R"({"type":"report","robot":0,"values":{"name00":7,"extra":1}})"
+                   "\n",
+                   "bad_field");
   peer.Close();
   ASSERT_EQ(server.Wait(10), 0);
   const json r = Metrics()["per_robot"][0];
@@ -528,8 +563,8 @@ TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {
 }
 
 TEST_F(ServerTest, StoredDatagramsExpireWithTheirCrumbs) {
-  auto server = Start(1, {"--mode", "realtime", "--wait-for", "0", "--speedup", "4", "--time-limit", "3",
-                          "--crumb-lifetime", "1"});
+  auto server = Start(
+      1, {"--mode", "realtime", "--wait-for", "0", "--speedup", "4", "--time-limit", "3", "--crumb-lifetime", "1"});
   client::Client joined({"127.0.0.1", server.port(), "key", {}, 1});
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in a{};

@@ -1,15 +1,15 @@
 // The codec on plain bytes: every message type, every malformed case PROTOCOL.md names.
 #include "arena/protocol/codec.h"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "codec_internal.h"
 
@@ -149,8 +149,9 @@ TEST(Codec, EncodesSensorExactly) {
 }
 
 TEST(Codec, EncodesErrorAndEndExactly) {
-  EXPECT_EQ(Encode(ServerMessage{Error{ErrorCode::kStaleTick, "tick 4 is over", 2, false}}),
-            "{\"type\":\"error\",\"code\":\"stale_tick\",\"message\":\"tick 4 is over\",\"robot\":2,\"fatal\":false}\n");
+  EXPECT_EQ(
+      Encode(ServerMessage{Error{ErrorCode::kStaleTick, "tick 4 is over", 2, false}}),
+      "{\"type\":\"error\",\"code\":\"stale_tick\",\"message\":\"tick 4 is over\",\"robot\":2,\"fatal\":false}\n");
   EXPECT_EQ(Encode(ServerMessage{End{"shutdown", 9}}), "{\"type\":\"end\",\"reason\":\"shutdown\",\"tick\":9}\n");
 }
 
@@ -215,8 +216,8 @@ TEST(Codec, SensorOmitsAbsentFields) {
   std::string line;
   EncodeSensor(s, line);
   const json j = json::parse(line);
-  for (const char* key : {"position_m", "heading_rad", "speed_mps", "turn_rate_radps", "sonar_m", "laser_m",
-                          "regions", "home_bearing_rad", "goal_bearing_rad", "crumbs_due"}) {
+  for (const char* key : {"position_m", "heading_rad", "speed_mps", "turn_rate_radps", "sonar_m", "laser_m", "regions",
+                          "home_bearing_rad", "goal_bearing_rad", "crumbs_due"}) {
     EXPECT_FALSE(j.contains(key)) << key;
   }
   for (const char* key : {"type", "robot", "tick", "time_s", "loaded", "stalled", "deliveries"}) {
@@ -263,7 +264,8 @@ TEST(Decode, AcceptsTerminatorsAndWhitespace) {
   EXPECT_TRUE(DecodeClient("{\"type\":\"bye\"}\n").ok());
   EXPECT_TRUE(DecodeClient("{\"type\":\"bye\"}\r\n").ok());
   EXPECT_TRUE(DecodeClient("  { \"type\" : \"bye\" }  ").ok());
-  EXPECT_TRUE(DecodeClient(" {\"type\":\"demand\",\"robot\":0,\"tick\":0,\"speed_mps\":0,\"turn_rate_radps\":0}\r\n").ok());
+  EXPECT_TRUE(
+      DecodeClient(" {\"type\":\"demand\",\"robot\":0,\"tick\":0,\"speed_mps\":0,\"turn_rate_radps\":0}\r\n").ok());
 }
 
 TEST(Decode, IgnoresUnknownFields) {
@@ -271,8 +273,8 @@ TEST(Decode, IgnoresUnknownFields) {
       "{\"future\":{\"deep\":[1,{\"x\":null}]},\"type\":\"demand\",\"robot\":1,\"tick\":2,"
       "\"speed_mps\":0.3,\"turn_rate_radps\":0.1,\"hint\":\"\\u00e9\",\"flag\":true}");
   EXPECT_EQ(std::get<Demand>(m), (Demand{1, 2, 0.3, 0.1, std::nullopt}));
-  const auto s = MustDecodeServer(
-      "{\"type\":\"end\",\"reason\":\"goal_window\",\"tick\":5,\"winner\":[3,4],\"stats\":{}}");
+  const auto s =
+      MustDecodeServer("{\"type\":\"end\",\"reason\":\"goal_window\",\"tick\":5,\"winner\":[3,4],\"stats\":{}}");
   EXPECT_EQ(std::get<End>(s), (End{"goal_window", 5}));
 }
 
@@ -286,13 +288,15 @@ TEST(Decode, NullMeansAbsentForOptionalFieldsOnly) {
 }
 
 TEST(Decode, IntegralFloatsCountAsIntegers) {
-  const auto m = MustDecodeClient("{\"type\":\"demand\",\"robot\":1.0,\"tick\":2e1,\"speed_mps\":1,\"turn_rate_radps\":0}");
+  const auto m =
+      MustDecodeClient("{\"type\":\"demand\",\"robot\":1.0,\"tick\":2e1,\"speed_mps\":1,\"turn_rate_radps\":0}");
   EXPECT_EQ(std::get<Demand>(m).robot, 1);
   EXPECT_EQ(std::get<Demand>(m).tick, 20);
 }
 
 TEST(Decode, FiniteOutOfRangeDemandsAreTheServersToClamp) {
-  const auto m = MustDecodeClient("{\"type\":\"demand\",\"robot\":1,\"tick\":2,\"speed_mps\":1e300,\"turn_rate_radps\":-1e300}");
+  const auto m =
+      MustDecodeClient("{\"type\":\"demand\",\"robot\":1,\"tick\":2,\"speed_mps\":1e300,\"turn_rate_radps\":-1e300}");
   EXPECT_EQ(std::get<Demand>(m).speed_mps, 1e300);
 }
 
@@ -329,7 +333,8 @@ TEST(Decode, ParsesVersions) {
   }
   EXPECT_TRUE(IsCompatible({1, 9}));
   EXPECT_FALSE(IsCompatible({2, 0}));
-  EXPECT_EQ(ParseVersion(kVersion), (Version{kVersionMajor, kVersionMinor})) << "the text sent is the version's numbers";
+  EXPECT_EQ(ParseVersion(kVersion), (Version{kVersionMajor, kVersionMinor}))
+      << "the text sent is the version's numbers";
 }
 
 // malformed input: code and the field the message names
@@ -414,24 +419,29 @@ TEST(DecodeErrors, Demand) {
        "got boolean"},
       {("{" + ok + ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":{}}").c_str(), ErrorCode::kBadField,
        "demand.crumbs: expected an array, got object"},
-      {("{" + ok + ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
-                   "\"sender\":2,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[]}]}")
+      {("{" + ok +
+        ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
+        "\"sender\":2,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[]}]}")
            .c_str(),
        ErrorCode::kBadField, "demand.crumbs[0].sender: must equal demand.robot (1), got 2"},
-      {("{" + ok + ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":2,\"run\":\"r\","
-                   "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[]}]}")
+      {("{" + ok +
+        ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":2,\"run\":\"r\","
+        "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[]}]}")
            .c_str(),
        ErrorCode::kBadField, "demand.crumbs[0].v: datagram version 2"},
-      {("{" + ok + ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
-                   "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3]]}]}")
+      {("{" + ok +
+        ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
+        "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3]]}]}")
            .c_str(),
        ErrorCode::kBadField, "demand.crumbs[0].crumbs[0]: expected 4 numbers"},
-      {("{" + ok + ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
-                   "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3,1e999]]}]}")
+      {("{" + ok +
+        ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
+        "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1,\"crumbs\":[[1,2,3,1e999]]}]}")
            .c_str(),
        ErrorCode::kBadField, "demand.crumbs[0].crumbs[0][3]: number is not finite"},
-      {("{" + ok + ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
-                   "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1}]}")
+      {("{" + ok +
+        ",\"speed_mps\":0,\"turn_rate_radps\":0,\"crumbs\":[{\"type\":\"crumbs\",\"v\":1,\"run\":\"r\","
+        "\"sender\":1,\"seq\":0,\"part\":0,\"parts\":1}]}")
            .c_str(),
        ErrorCode::kMissingField, "demand.crumbs[0].crumbs: missing field"},
   });
@@ -441,18 +451,24 @@ TEST(DecodeErrors, Join) {
   ExpectClientErrors({
       {"{\"type\":\"join\",\"protocol\":\"2.0\",\"count\":1}", ErrorCode::kVersionMismatch, "join.protocol"},
       {"{\"type\":\"join\",\"protocol\":\"0.9\",\"robots\":\"all\"}", ErrorCode::kVersionMismatch, "join.protocol"},
-      {"{\"type\":\"join\",\"protocol\":\"one\",\"count\":1}", ErrorCode::kBadField, "join.protocol: expected \"MAJOR.MINOR\""},
+      {"{\"type\":\"join\",\"protocol\":\"one\",\"count\":1}", ErrorCode::kBadField,
+       "join.protocol: expected \"MAJOR.MINOR\""},
       {"{\"type\":\"join\",\"protocol\":1.0,\"count\":1}", ErrorCode::kBadField, "join.protocol: expected a string"},
       {"{\"type\":\"join\",\"count\":1}", ErrorCode::kMissingField, "join.protocol: missing field"},
       {"{\"type\":\"join\",\"protocol\":\"1.0\"}", ErrorCode::kMissingField, "join: missing field robots (or count)"},
       {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[1],\"count\":1}", ErrorCode::kBadField, "not both"},
       {"{\"type\":\"join\",\"protocol\":\"1.0\",\"count\":0}", ErrorCode::kBadField, "join.count: must be >= 1"},
-      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"count\":\"2\"}", ErrorCode::kBadField, "join.count: expected an integer"},
-      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[]}", ErrorCode::kBadField, "join.robots: must name at least one"},
-      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[1,2,1]}", ErrorCode::kBadField, "join.robots[2]: robot 1 is listed twice"},
-      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[0,-3]}", ErrorCode::kBadField, "join.robots[1]: must be >= 0"},
+      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"count\":\"2\"}", ErrorCode::kBadField,
+       "join.count: expected an integer"},
+      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[]}", ErrorCode::kBadField,
+       "join.robots: must name at least one"},
+      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[1,2,1]}", ErrorCode::kBadField,
+       "join.robots[2]: robot 1 is listed twice"},
+      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[0,-3]}", ErrorCode::kBadField,
+       "join.robots[1]: must be >= 0"},
       {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":3}", ErrorCode::kBadField, "join.robots: expected an array"},
-      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"name\":5,\"count\":1}", ErrorCode::kBadField, "join.name: expected a string"},
+      {"{\"type\":\"join\",\"protocol\":\"1.0\",\"name\":5,\"count\":1}", ErrorCode::kBadField,
+       "join.name: expected a string"},
   });
 }
 
@@ -463,17 +479,21 @@ TEST(DecodeErrors, FetchAndReport) {
       {"{\"type\":\"fetch\",\"ids\":[[1,2,3]]}", ErrorCode::kBadField, "fetch.ids[0]"},
       {"{\"type\":\"fetch\",\"ids\":[[1,4294967296]]}", ErrorCode::kBadField, "fetch.ids[0][1]: must be <= 4294967295"},
       {"{\"type\":\"fetch\",\"ids\":[[-1,0]]}", ErrorCode::kBadField, "fetch.ids[0][0]: must be >= 0"},
-      {"{\"type\":\"fetch\",\"ids\":[{\"sender\":1,\"seq\":2}]}", ErrorCode::kBadField, "fetch.ids[0]: expected an array"},
-      {"{\"type\":\"report\",\"robot\":1,\"values\":{\"a\":\"x\"}}", ErrorCode::kBadField, "report.values.a: expected a number"},
+      {"{\"type\":\"fetch\",\"ids\":[{\"sender\":1,\"seq\":2}]}", ErrorCode::kBadField,
+       "fetch.ids[0]: expected an array"},
+      {"{\"type\":\"report\",\"robot\":1,\"values\":{\"a\":\"x\"}}", ErrorCode::kBadField,
+       "report.values.a: expected a number"},
       {"{\"type\":\"report\",\"robot\":1,\"values\":{\"a\":{\"b\":1}}}", ErrorCode::kBadField, "report.values.a"},
-      {"{\"type\":\"report\",\"robot\":1,\"values\":{\"a\":1e400}}", ErrorCode::kBadField, "report.values.a: number is not finite"},
+      {"{\"type\":\"report\",\"robot\":1,\"values\":{\"a\":1e400}}", ErrorCode::kBadField,
+       "report.values.a: number is not finite"},
       {"{\"type\":\"report\",\"robot\":1,\"values\":[1]}", ErrorCode::kBadField, "report.values: expected an object"},
       {"{\"type\":\"report\",\"values\":{}}", ErrorCode::kMissingField, "report.robot: missing field"},
   });
 }
 
 TEST(DecodeErrors, Sensor) {
-  const std::string head = "{\"type\":\"sensor\",\"robot\":1,\"tick\":2,\"time_s\":0.2,\"loaded\":false,\"stalled\":false,\"deliveries\":0";
+  const std::string head =
+      "{\"type\":\"sensor\",\"robot\":1,\"tick\":2,\"time_s\":0.2,\"loaded\":false,\"stalled\":false,\"deliveries\":0";
   auto with = [&](const std::string& extra) { return head + "," + extra + "}"; };
   std::string laser360 = "\"laser_m\":[";
   for (int i = 0; i < 360; ++i) laser360 += (i ? ",1" : "1");
@@ -520,8 +540,10 @@ TEST(DecodeErrors, OtherServerMessages) {
        ErrorCode::kBadField, "welcome.mode: expected \"lockstep\" or \"realtime\", got \"turbo\""},
       {"{\"type\":\"welcome\",\"robots\":[0],\"mode\":\"lockstep\",\"tick\":0,\"run\":\"r\",\"deadline_s\":-5}",
        ErrorCode::kBadField, "welcome.deadline_s: must be >= 0"},
-      {"{\"type\":\"error\",\"code\":5,\"message\":\"m\",\"fatal\":true}", ErrorCode::kBadField, "error.code: expected a string"},
-      {"{\"type\":\"error\",\"code\":\"internal\",\"message\":\"m\"}", ErrorCode::kMissingField, "error.fatal: missing field"},
+      {"{\"type\":\"error\",\"code\":5,\"message\":\"m\",\"fatal\":true}", ErrorCode::kBadField,
+       "error.code: expected a string"},
+      {"{\"type\":\"error\",\"code\":\"internal\",\"message\":\"m\"}", ErrorCode::kMissingField,
+       "error.fatal: missing field"},
       {"{\"type\":\"datagrams\",\"items\":[{\"type\":\"other\"}]}", ErrorCode::kBadField, "datagrams.items[0].type"},
       {"{\"type\":\"end\",\"reason\":\"x\"}", ErrorCode::kMissingField, "end.tick: missing field"},
   });
@@ -577,7 +599,9 @@ TEST(DemandFastPath, TakesTheCommonCase) {
   EXPECT_EQ(d, (Demand{3, 17, 0.5, -0.25, std::nullopt}));
   // nested values, even in unknown fields, are left to the general decoder
   EXPECT_FALSE(detail::FastDecodeDemandForTest(
-      " { \"tick\" : 1 , \"x\":null,\"speed_mps\":-0,\"robot\":0,\"y\":[],\"turn_rate_radps\":1E-3,\"type\":\"demand\"} ", d));
+      " { \"tick\" : 1 , "
+      "\"x\":null,\"speed_mps\":-0,\"robot\":0,\"y\":[],\"turn_rate_radps\":1E-3,\"type\":\"demand\"} ",
+      d));
   EXPECT_TRUE(detail::FastDecodeDemandForTest(
       " { \"tick\" : 1 , \"x\":null,\"speed_mps\":-0,\"robot\":0,\"turn_rate_radps\":1E-3,\"type\":\"demand\"} ", d));
   EXPECT_TRUE(std::signbit(d.speed_mps));
@@ -671,10 +695,18 @@ TEST(Robustness, GarbageNeverThrows) {
       for (int e = 0; e < edits && !line.empty(); ++e) {
         const std::size_t at = rng() % line.size();
         switch (rng() % 4) {
-          case 0: line.erase(at, 1 + rng() % 8); break;
-          case 1: line.insert(at, 1, static_cast<char>(rng() & 0xFF)); break;
-          case 2: line[at] = static_cast<char>(rng() & 0xFF); break;
-          default: line.insert(at, line.substr(rng() % line.size(), rng() % 16)); break;
+          case 0:
+            line.erase(at, 1 + rng() % 8);
+            break;
+          case 1:
+            line.insert(at, 1, static_cast<char>(rng() & 0xFF));
+            break;
+          case 2:
+            line[at] = static_cast<char>(rng() & 0xFF);
+            break;
+          default:
+            line.insert(at, line.substr(rng() % line.size(), rng() % 16));
+            break;
         }
       }
     }
@@ -714,7 +746,8 @@ TEST(Speed, SensorEncodingAndDemandDecodingAreCheap) {
   }
   const double sensor_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / kSensors;
 
-  const std::string demand = "{\"type\":\"demand\",\"robot\":3,\"tick\":17,\"speed_mps\":0.5,\"turn_rate_radps\":-0.25}";
+  const std::string demand =
+      "{\"type\":\"demand\",\"robot\":3,\"tick\":17,\"speed_mps\":0.5,\"turn_rate_radps\":-0.25}";
   constexpr int kDemands = 100000;
   t0 = Clock::now();
   int ok = 0;

@@ -30,23 +30,36 @@ int main(int argc, char** argv) {
   auto& m = p.motion;
   app.add_option("--speed", m.cruise_speed_mps, "cruise speed, m/s (ours)")->capture_default_str();
   app.add_option("--max-turn", m.max_turn_radps, "fastest turn, rad/s (ours)")->capture_default_str();
-  app.add_option("--heading-tolerance", m.heading_tolerance_rad, "FollowHeading: turn in place above this error, rad")->capture_default_str();
-  app.add_option("--heading-gain", m.heading_gain, "FollowHeading: turn rate per radian of error")->capture_default_str();
-  app.add_option("--obstacle-near", m.obstacle_near_m, "RandomWalk: an obstacle this close in front is nearby, m")->capture_default_str();
-  app.add_option("--avoid-range", m.avoid_range_m, "SteerToAvoid: side obstacles within this steer away, m")->capture_default_str();
+  app.add_option("--heading-tolerance", m.heading_tolerance_rad, "FollowHeading: turn in place above this error, rad")
+      ->capture_default_str();
+  app.add_option("--heading-gain", m.heading_gain, "FollowHeading: turn rate per radian of error")
+      ->capture_default_str();
+  app.add_option("--obstacle-near", m.obstacle_near_m, "RandomWalk: an obstacle this close in front is nearby, m")
+      ->capture_default_str();
+  app.add_option("--avoid-range", m.avoid_range_m, "SteerToAvoid: side obstacles within this steer away, m")
+      ->capture_default_str();
   app.add_option("--side-range", m.side_range_m, "SteerToAvoid: range of the +-90 deg beams, m")->capture_default_str();
-  app.add_option("--stop-range", m.stop_range_m, "SteerToAvoid: stop for an obstacle this close in front, m")->capture_default_str();
-  app.add_option("--avoid-turn", m.avoid_turn_radps, "SteerToAvoid: turn rate away from obstacles, rad/s")->capture_default_str();
-  app.add_option("--avoid-speed", m.avoid_speed_fraction, "SteerToAvoid: steer at this fraction of cruise speed")->capture_default_str();
+  app.add_option("--stop-range", m.stop_range_m, "SteerToAvoid: stop for an obstacle this close in front, m")
+      ->capture_default_str();
+  app.add_option("--avoid-turn", m.avoid_turn_radps, "SteerToAvoid: turn rate away from obstacles, rad/s")
+      ->capture_default_str();
+  app.add_option("--avoid-speed", m.avoid_speed_fraction, "SteerToAvoid: steer at this fraction of cruise speed")
+      ->capture_default_str();
   auto& f = p.frustration;
-  app.add_option("--slow-speed", f.slow_speed_mps, "Frustration: speed counted as very low, m/s (ours)")->capture_default_str();
-  app.add_option("--patience", f.patience_s, "Frustration: how long very low means stuck, s (ours)")->capture_default_str();
-  app.add_option("--frustration-latch", f.latch_s, "Frustration: RandomWalk for this long, s (paper: 3)")->capture_default_str();
+  app.add_option("--slow-speed", f.slow_speed_mps, "Frustration: speed counted as very low, m/s (ours)")
+      ->capture_default_str();
+  app.add_option("--patience", f.patience_s, "Frustration: how long very low means stuck, s (ours)")
+      ->capture_default_str();
+  app.add_option("--frustration-latch", f.latch_s, "Frustration: RandomWalk for this long, s (paper: 3)")
+      ->capture_default_str();
   auto& a = p.ant;
-  app.add_option("--crumb-interval", a.crumb_interval_s, "Ant: seconds between dropped crumbs (ours)")->capture_default_str();
+  app.add_option("--crumb-interval", a.crumb_interval_s, "Ant: seconds between dropped crumbs (ours)")
+      ->capture_default_str();
   app.add_option("--crumb-radius", a.radius_m, "Ant: crumbs within this radius count, m (ours)")->capture_default_str();
-  app.add_option("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")->capture_default_str();
-  app.add_option("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")->capture_default_str();
+  app.add_option("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")
+      ->capture_default_str();
+  app.add_option("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")
+      ->capture_default_str();
   cli::AddStandardOptions(app, "arena-controller", log_level);
   CLI11_PARSE(app, argc, argv);
   cli::StartLogging("arena-controller", log_level);
@@ -58,7 +71,7 @@ int main(int argc, char** argv) {
     client::ConnectOptions options{address.host, address.port, name.empty() ? type : name, robots, count};
     client::Client link(options);
     client::CrumbChannel channel(uint16_t(link.hello().crumb_port), link.hello().crumb_address, link.hello().run,
-                                       link.welcome().crumb_key);
+                                 link.welcome().crumb_key);
     client::CrumbInbox inbox(channel, link);
     const auto kind = controllers::ParseKind(type);
     std::map<int, std::unique_ptr<controllers::Controller>> brains;

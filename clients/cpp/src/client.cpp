@@ -47,8 +47,8 @@ Client::Client(const ConnectOptions& options) {
   }
   freeaddrinfo(found);
   if (fd_ < 0)
-    throw ClientError(std::nullopt, "cannot connect to " + options.host + ":" + std::to_string(options.port) + ": " +
-                                        last_error);
+    throw ClientError(std::nullopt,
+                      "cannot connect to " + options.host + ":" + std::to_string(options.port) + ": " + last_error);
   const int one = 1;
   setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
 
@@ -56,12 +56,15 @@ Client::Client(const ConnectOptions& options) {
   auto first = ReadMessage(options.timeout_s);
   if (!first) throw ClientError(std::nullopt, "no hello from the server");
   if (auto* e = std::get_if<protocol::Error>(&*first)) throw ClientError(e->code, "server refused: " + e->message);
-  if (!std::holds_alternative<protocol::Hello>(*first)) throw ClientError(std::nullopt, "server did not start with hello");
+  if (!std::holds_alternative<protocol::Hello>(*first))
+    throw ClientError(std::nullopt, "server did not start with hello");
   hello_ = std::get<protocol::Hello>(*first);
   protocol::Join join;
   join.name = options.name;
-  if (options.robots.empty()) join.count = options.count;
-  else join.robots = options.robots;
+  if (options.robots.empty())
+    join.count = options.count;
+  else
+    join.robots = options.robots;
   SendRaw(protocol::Encode(protocol::ClientMessage(join)));
   while (true) {
     auto reply = ReadMessage(options.timeout_s);
@@ -92,7 +95,8 @@ void Client::SendRaw(const std::string& line) {
 }
 
 std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   char buffer[65536];
   while (true) {
     while (auto event = framer_.Pop()) {

@@ -1,8 +1,9 @@
 #pragma once
 // The lockstep barrier (PROTOCOL.md, lockstep): a tick advances once every awaited robot has
 // answered with a demand, or when the deadline passes; demands are applied in robot order.
+// boost 1.74 asio needs std::exchange declared first
 // clang-format off
-#include <utility>  // boost 1.74 asio needs std::exchange declared first
+#include <utility>
 #include <boost/asio.hpp>
 // clang-format on
 

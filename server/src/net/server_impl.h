@@ -1,8 +1,9 @@
 #pragma once
 // Server's parts and the state of the run they share; server.cpp runs the run (start, ticks,
 // end), client_messages.cpp answers what controllers send.
+// boost 1.74 asio needs std::exchange declared first
 // clang-format off
-#include <utility>  // boost 1.74 asio needs std::exchange declared first
+#include <utility>
 #include <boost/asio.hpp>
 // clang-format on
 

@@ -18,9 +18,7 @@ Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, Sessio
   last_refill_s_ = host_.RateClockSeconds();
 }
 
-void Session::Refuse(ErrorCode code, std::string message) {
-  SendError(code, std::move(message), true);
-}
+void Session::Refuse(ErrorCode code, std::string message) { SendError(code, std::move(message), true); }
 
 void Session::Start(std::string greeting) {
   Send(std::move(greeting));
@@ -43,22 +41,24 @@ void Session::SetJoined(std::string name, std::vector<int> robots) {
 }
 
 void Session::Read() {
-  socket_.async_read_some(asio::buffer(read_buffer_), [self = shared_from_this()](boost::system::error_code ec, size_t n) {
-    if (self->closed_) return;
-    if (ec) {
-      self->Close();
-      return;
-    }
-    self->HandleBytes(std::string_view(self->read_buffer_.data(), n));
-    if (!self->closed_ && !self->close_after_write_) self->Read();
-  });
+  socket_.async_read_some(asio::buffer(read_buffer_),
+                          [self = shared_from_this()](boost::system::error_code ec, size_t n) {
+                            if (self->closed_) return;
+                            if (ec) {
+                              self->Close();
+                              return;
+                            }
+                            self->HandleBytes(std::string_view(self->read_buffer_.data(), n));
+                            if (!self->closed_ && !self->close_after_write_) self->Read();
+                          });
 }
 
 bool Session::TakeToken() {
   // a token bucket in simulated time, so fast lockstep runs are not throttled
   const double now = host_.RateClockSeconds();
   const double robots = double(std::max<size_t>(1, robots_.size()));
-  tokens_ = std::min(limits_.burst_per_robot * robots, tokens_ + (now - last_refill_s_) * limits_.rate_per_robot_hz * robots);
+  tokens_ =
+      std::min(limits_.burst_per_robot * robots, tokens_ + (now - last_refill_s_) * limits_.rate_per_robot_hz * robots);
   last_refill_s_ = now;
   if (tokens_ < 1.0) return false;
   tokens_ -= 1.0;
@@ -71,22 +71,23 @@ void Session::HandleBytes(std::string_view bytes) {
     if (closed_ || close_after_write_) return;
     ++stats_.messages_in;
     if (event->kind == protocol::FramerEvent::Kind::kLineTooLong) {
-      SendError(ErrorCode::kLineTooLong, "line longer than " + std::to_string(protocol::kMaxLineBytes) +
-                                             " bytes discarded", false);
+      SendError(ErrorCode::kLineTooLong,
+                "line longer than " + std::to_string(protocol::kMaxLineBytes) + " bytes discarded", false);
       continue;
     }
     if (!TakeToken()) {
       // over the rate: dropped, and said once per burst so the error itself cannot flood
       if (stats_.rate_limited++ % 100 == 0)
-        SendError(ErrorCode::kRateLimited, "more than " + std::to_string(int(limits_.rate_per_robot_hz)) +
-                                               " messages per robot per second: message dropped", false);
+        SendError(ErrorCode::kRateLimited,
+                  "more than " + std::to_string(int(limits_.rate_per_robot_hz)) +
+                      " messages per robot per second: message dropped",
+                  false);
       continue;
     }
     auto decoded = protocol::DecodeClient(event->line);
     if (!decoded) {
       // a peer that speaks another MAJOR version cannot go on
-      SendError(decoded.error().code, decoded.error().message,
-                decoded.error().code == ErrorCode::kVersionMismatch);
+      SendError(decoded.error().code, decoded.error().message, decoded.error().code == ErrorCode::kVersionMismatch);
       continue;
     }
     host_.OnMessage(*this, std::move(decoded).value());

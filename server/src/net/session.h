@@ -1,9 +1,11 @@
 #pragma once
 // One TCP connection to a controller: line framing in, a bounded queue out. A session knows
 // nothing of the simulation; it hands decoded messages to its SessionHost (the Server).
-#include <utility>  // boost 1.74 asio needs std::exchange declared first
+// boost 1.74 asio needs std::exchange declared first
+// clang-format off
+#include <utility>
 #include <boost/asio.hpp>
-
+// clang-format on
 #include <deque>
 #include <memory>
 #include <string>
@@ -37,7 +39,7 @@ struct SessionLimits {
 /// Counters a session keeps for the metrics.
 struct SessionStats {
   uint64_t messages_in = 0, messages_out = 0;
-  uint64_t sensor_dropped = 0;   ///< stale sensor messages dropped for a slow reader
+  uint64_t sensor_dropped = 0;  ///< stale sensor messages dropped for a slow reader
   uint64_t errors_sent = 0;
   uint64_t rate_limited = 0;
 };
@@ -57,8 +59,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void Send(std::string line, bool droppable = false);
 
   /// Sends a typed error; a fatal one closes the session once it is written.
-  void SendError(protocol::ErrorCode code, std::string message, bool fatal,
-                 std::optional<int> robot = std::nullopt);
+  void SendError(protocol::ErrorCode code, std::string message, bool fatal, std::optional<int> robot = std::nullopt);
 
   /// Closes the connection after what is queued has been written.
   void CloseAfterWrite();

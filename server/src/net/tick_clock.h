@@ -1,8 +1,9 @@
 #pragma once
 // Realtime pacing: one tick every period of wall time, with no burst of catch-up ticks after
 // falling behind; and the timings the metrics report for both modes.
+// boost 1.74 asio needs std::exchange declared first
 // clang-format off
-#include <utility>  // boost 1.74 asio needs std::exchange declared first
+#include <utility>
 #include <boost/asio.hpp>
 // clang-format on
 

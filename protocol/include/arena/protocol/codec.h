@@ -36,7 +36,8 @@ std::string_view MessageType(const ClientMessage& message);
 /// Decodes one line a client sent (a trailing "\n" or "\r\n" is allowed); fails on anything PROTOCOL.md does not allow.
 DecodeResult<ClientMessage> DecodeClient(std::string_view line);
 
-/// Decodes one line the server sent (a trailing "\n" or "\r\n" is allowed); fails on anything PROTOCOL.md does not allow.
+/// Decodes one line the server sent (a trailing "\n" or "\r\n" is allowed); fails on anything PROTOCOL.md does not
+/// allow.
 DecodeResult<ServerMessage> DecodeServer(std::string_view line);
 
 }  // namespace arena::protocol

@@ -23,7 +23,8 @@ struct FramerEvent {
   friend bool operator==(const FramerEvent&, const FramerEvent&) = default;
 };
 
-/// Cuts a byte stream into "\n"-terminated lines; skips empty lines; reports an over-long line once, then resynchronizes at the next "\n".
+/// Cuts a byte stream into "\n"-terminated lines; skips empty lines; reports an over-long line once, then
+/// resynchronizes at the next "\n".
 class LineFramer {
  public:
   /// Creates a framer accepting lines of up to max_line_bytes bytes, terminator excluded.

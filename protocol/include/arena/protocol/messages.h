@@ -55,12 +55,12 @@ struct Hello {
   std::string server;                            ///< e.g. "arena-server 0.1.0"
   std::vector<std::string> capabilities;         ///< e.g. "lockstep", "crumbs", "laser"
   Mode mode = Mode::kLockstep;
-  double tick_s = kTick_s;      ///< simulated time per tick, seconds
-  int robots = 0;               ///< robots in the world, free or not
-  std::vector<int> free_robots; ///< ids nobody drives yet, ascending
-  int crumb_port = 0;           ///< UDP port of the crumb channel, 0..65535
-  std::string crumb_address;    ///< broadcast address of the crumb channel, e.g. "127.255.255.255"
-  std::string run;              ///< run id; crumb datagrams carry it
+  double tick_s = kTick_s;       ///< simulated time per tick, seconds
+  int robots = 0;                ///< robots in the world, free or not
+  std::vector<int> free_robots;  ///< ids nobody drives yet, ascending
+  int crumb_port = 0;            ///< UDP port of the crumb channel, 0..65535
+  std::string crumb_address;     ///< broadcast address of the crumb channel, e.g. "127.255.255.255"
+  std::string run;               ///< run id; crumb datagrams carry it
   std::int64_t max_line_bytes = static_cast<std::int64_t>(kMaxLineBytes);
 
   friend bool operator==(const Hello&, const Hello&) = default;
@@ -70,7 +70,7 @@ struct Hello {
 struct Welcome {
   std::vector<int> robots;  ///< ids this connection now drives
   Mode mode = Mode::kLockstep;
-  std::int64_t tick = 0;    ///< current tick
+  std::int64_t tick = 0;  ///< current tick
   std::string run;
   double deadline_s = 0.0;  ///< lockstep per-tick deadline, wall seconds; 0 in realtime
   std::string crumb_key;    ///< 64 hex digits that sign crumb datagrams (PROTOCOL.md, section 9); "" when absent
@@ -82,19 +82,19 @@ struct Welcome {
 struct Sensor {
   int robot = 0;
   std::int64_t tick = 0;
-  double time_s = 0.0;  ///< simulated time at the end of the tick, seconds
-  std::optional<std::array<double, 2>> position_m;  ///< position estimate (x, y), metres
-  std::optional<double> heading_rad;       ///< compass, (-pi, pi], 0 = +x
-  std::optional<double> speed_mps;         ///< forward speed, m/s
-  std::optional<double> turn_rate_radps;   ///< turn rate, rad/s, left positive
+  double time_s = 0.0;                                     ///< simulated time at the end of the tick, seconds
+  std::optional<std::array<double, 2>> position_m;         ///< position estimate (x, y), metres
+  std::optional<double> heading_rad;                       ///< compass, (-pi, pi], 0 = +x
+  std::optional<double> speed_mps;                         ///< forward speed, m/s
+  std::optional<double> turn_rate_radps;                   ///< turn rate, rad/s, left positive
   std::optional<std::array<double, kSonarBeams>> sonar_m;  ///< ranges at kSonarAnglesDeg, metres
   std::optional<std::array<double, kLaserBeams>> laser_m;  ///< ranges, beam i at -90 + 0.5 i deg, metres; 5 Hz
-  std::optional<std::array<bool, kRegionCount>> regions;  ///< inside each region detector; 5 Hz
-  std::optional<double> home_bearing_rad;  ///< bearing to home relative to the heading, left positive
-  std::optional<double> goal_bearing_rad;  ///< bearing to the goal relative to the heading, left positive
-  bool loaded = false;    ///< carrying a unit of resource
-  bool stalled = false;   ///< pushing against something
-  int deliveries = 0;     ///< units delivered home so far
+  std::optional<std::array<bool, kRegionCount>> regions;   ///< inside each region detector; 5 Hz
+  std::optional<double> home_bearing_rad;                  ///< bearing to home relative to the heading, left positive
+  std::optional<double> goal_bearing_rad;             ///< bearing to the goal relative to the heading, left positive
+  bool loaded = false;                                ///< carrying a unit of resource
+  bool stalled = false;                               ///< pushing against something
+  int deliveries = 0;                                 ///< units delivered home so far
   std::optional<std::vector<DatagramId>> crumbs_due;  ///< lockstep: datagrams to apply first, canonical order
 
   friend bool operator==(const Sensor&, const Sensor&) = default;
@@ -130,9 +130,9 @@ struct End {
 /// Claims robots: either the listed ids or the count lowest free ids; exactly one of the two is set.
 struct Join {
   std::string protocol = std::string(kVersion);
-  std::string name;                       ///< controller name, for logs and metrics
-  std::optional<std::vector<int>> robots; ///< distinct ids, at least one
-  std::optional<int> count;               ///< >= 1
+  std::string name;                        ///< controller name, for logs and metrics
+  std::optional<std::vector<int>> robots;  ///< distinct ids, at least one
+  std::optional<int> count;                ///< >= 1
 
   friend bool operator==(const Join&, const Join&) = default;
 };
@@ -140,9 +140,9 @@ struct Join {
 /// Speed and turn-rate demand for one robot, answering the sensor message of tick.
 struct Demand {
   int robot = 0;
-  std::int64_t tick = 0;         ///< the sensor tick this answers
-  double speed_mps = 0.0;        ///< finite; the server clamps it to the robot's limits
-  double turn_rate_radps = 0.0;  ///< finite, left positive; clamped by the server
+  std::int64_t tick = 0;                             ///< the sensor tick this answers
+  double speed_mps = 0.0;                            ///< finite; the server clamps it to the robot's limits
+  double turn_rate_radps = 0.0;                      ///< finite, left positive; clamped by the server
   std::optional<std::vector<CrumbDatagram>> crumbs;  ///< lockstep: datagrams sent while handling tick
 
   friend bool operator==(const Demand&, const Demand&) = default;

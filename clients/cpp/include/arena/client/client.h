@@ -32,7 +32,7 @@ struct ConnectOptions {
   std::string name = "cpp-client";  ///< shown in the server's logs and metrics
   std::vector<int> robots;          ///< ids to claim; empty: claim `count` free robots
   int count = 1;
-  double timeout_s = 10.0;          ///< for connecting and the handshake
+  double timeout_s = 10.0;  ///< for connecting and the handshake
 };
 
 class Client {
