@@ -79,6 +79,29 @@ class RawPeer {
   std::string buffer_;
 };
 
+// a UDP socket that sends raw datagrams to the crumb channel, as any local process can
+class UdpSender {
+ public:
+  UdpSender(int port, const char* address) : fd_(::socket(AF_INET, SOCK_DGRAM, 0)) {
+    const int one = 1;
+    setsockopt(fd_, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
+    to_.sin_family = AF_INET;
+    to_.sin_port = htons(port);
+    inet_pton(AF_INET, address, &to_.sin_addr);
+  }
+  ~UdpSender() { ::close(fd_); }
+  UdpSender(const UdpSender&) = delete;
+  UdpSender& operator=(const UdpSender&) = delete;
+
+  void Send(const std::string& text) {
+    ::sendto(fd_, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to_), sizeof to_);
+  }
+
+ private:
+  int fd_;
+  sockaddr_in to_{};
+};
+
 class ServerTest : public ::testing::Test {
  protected:
   ServerProcess Start(int robots, std::vector<std::string> args, const std::string& sensors = "") {
@@ -372,20 +395,14 @@ TEST_F(ServerTest, InboxPrefersTheOwnersCopyAndCapsWhatItHolds) {
   const auto s0a = a.NextSensor(5.0);
   const auto s0b = b.NextSensor(5.0);
   ASSERT_TRUE(s0a && s0b);
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  const int one = 1;
-  setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(server.udp());
-  inet_pton(AF_INET, "127.255.255.255", &to.sin_addr);  // every socket on the port gets a broadcast
-  auto send = [&](const protocol::CrumbDatagram& d) {
-    const std::string text = protocol::SignDatagram(protocol::EncodeDatagram(d), b.welcome().crumb_key);
-    ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
-  };
-  send({server.run(), 0, 0, 0, 1, {{9.0, 9.0, 0.0, 0.0}}});
-  for (uint32_t seq = 0; seq < 5; ++seq) send({server.run(), 5, seq, 0, 1, {{1.0, 1.0, 0.0, 0.0}}});
-  ::close(fd);
+  {
+    UdpSender udp(server.udp(), "127.255.255.255");  // every socket on the port gets a broadcast
+    auto send = [&](const protocol::CrumbDatagram& d) {
+      udp.Send(protocol::SignDatagram(protocol::EncodeDatagram(d), b.welcome().crumb_key));
+    };
+    send({server.run(), 0, 0, 0, 1, {{9.0, 9.0, 0.0, 0.0}}});
+    for (uint32_t seq = 0; seq < 5; ++seq) send({server.run(), 5, seq, 0, 1, {{1.0, 1.0, 0.0, 0.0}}});
+  }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_TRUE(inbox.Collect(*s0b).empty());
   EXPECT_TRUE(small.Collect(*s0b).empty());
@@ -405,24 +422,16 @@ TEST_F(ServerTest, MalformedAndForeignDatagramsAreDroppedAndCounted) {
   auto server = Start(1, {"--time-limit", "1"});
   client::Client c({"127.0.0.1", server.port(), "c", {}, 1});
   const std::string key = c.welcome().crumb_key;
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  const int one = 1;
-  setsockopt(fd, SOL_SOCKET, SO_BROADCAST, &one, sizeof one);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(server.udp());
-  inet_pton(AF_INET, "127.255.255.255", &to.sin_addr);
-  auto send = [&](const std::string& text) {
-    ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
-  };
   const std::string foreign =
       R"({"type":"crumbs","v":1,"run":"someone-else","sender":0,"seq":0,"part":0,"parts":1,"crumbs":[]})";
-  send(protocol::SignDatagram("{garbage}", key));
-  send(protocol::SignDatagram(std::string(5000, '{') + "}", key));
-  send(protocol::SignDatagram(foreign, key));
-  send(foreign);                                                // unsigned
-  send(protocol::SignDatagram(foreign, std::string(64, '0')));  // signed with another key
-  ::close(fd);
+  {
+    UdpSender udp(server.udp(), "127.255.255.255");
+    udp.Send(protocol::SignDatagram("{garbage}", key));
+    udp.Send(protocol::SignDatagram(std::string(5000, '{') + "}", key));
+    udp.Send(protocol::SignDatagram(foreign, key));
+    udp.Send(foreign);                                                // unsigned
+    udp.Send(protocol::SignDatagram(foreign, std::string(64, '0')));  // signed with another key
+  }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   while (auto s = c.NextSensor(5.0)) c.SendDemand(0, s->tick, 0, 0);
   server.Wait(5);
@@ -566,17 +575,13 @@ TEST_F(ServerTest, StoredDatagramsExpireWithTheirCrumbs) {
   auto server = Start(
       1, {"--mode", "realtime", "--wait-for", "0", "--speedup", "4", "--time-limit", "3", "--crumb-lifetime", "1"});
   client::Client joined({"127.0.0.1", server.port(), "key", {}, 1});
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(server.udp());
-  inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-  for (uint32_t seq = 0; seq < 20; ++seq) {
-    const std::string d = protocol::SignDatagram(
-        protocol::EncodeDatagram({server.run(), 0, seq, 0, 1, {{1.0, 2.0, 0.0, 0.0}}}), joined.welcome().crumb_key);
-    ::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  {
+    UdpSender udp(server.udp(), "127.0.0.1");
+    for (uint32_t seq = 0; seq < 20; ++seq) {
+      udp.Send(protocol::SignDatagram(protocol::EncodeDatagram({server.run(), 0, seq, 0, 1, {{1.0, 2.0, 0.0, 0.0}}}),
+                                      joined.welcome().crumb_key));
+    }
   }
-  ::close(fd);
   ASSERT_EQ(server.Wait(10), 0);
   const json c = Metrics()["crumb_channel"];
   EXPECT_EQ(c["datagrams_heard"], 20);
