@@ -543,13 +543,19 @@ TEST_F(ServerTest, OutOfDescriptorsTheAcceptLoopWaitsAndRecovers) {
   const double cpu0 = CpuSeconds(pid);
   std::this_thread::sleep_for(std::chrono::seconds(3));
   EXPECT_LT(CpuSeconds(pid) - cpu0, 0.5) << "the accept loop spins on EMFILE";
-  held.clear();  // descriptors come free: the waiting connections are served
-  ASSERT_FALSE(waiting[0]->NextOf("hello", 5.0).is_null());
-  std::ifstream log(dir_.path() / "server.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  // some 30 retries so far, one warning (read now: two descriptors for three waiting connections
+  // makes a second episode, logged again)
+  const auto log_text = [&] {
+    std::ifstream log(dir_.path() / "server.log");
+    return std::string((std::istreambuf_iterator<char>(log)), {});
+  };
+  const std::string text = log_text();
   const auto first = text.find("retrying every 100 ms");
   EXPECT_NE(first, std::string::npos);
-  EXPECT_EQ(first, text.rfind("retrying every 100 ms")) << "logged once";
+  EXPECT_EQ(first, text.rfind("retrying every 100 ms")) << "logged once per episode";
+  held.clear();  // descriptors come free: the waiting connections are served
+  ASSERT_FALSE(waiting[0]->NextOf("hello", 5.0).is_null());
+  EXPECT_NE(log_text().find("descriptors available again"), std::string::npos);
 }
 
 TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {
