@@ -16,8 +16,9 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from .common import (Bye, codec, Crumb, CrumbDatagram, Datagrams, DecodeError, Demand, e_text, End, Error,
-                     ErrorCode, Fetch, Hello, Join, Peer, Report, Results, ROOT, RUN, Sensor, udp_drain,
-                     udp_socket, udp_sockets_on_port, VERSION, Welcome)
+                     ErrorCode, Fetch, Hello, Join, LASER_BEAMS, LASER_MAX_RANGE_M, MAX_DATAGRAM_BYTES, Peer,
+                     REGION_COUNT, Report, Results, ROOT, RUN, Sensor, udp_drain, udp_socket, udp_sockets_on_port,
+                     VERSION, Welcome)
 
 
 KEY = secrets.token_hex(32)  # the crumb key the fake server gives in welcome
@@ -155,8 +156,8 @@ class World:
                    goal_bearing_rad=round(wrap_angle(math.atan2(30.8 - y, 30.8 - x) - h), 6),
                    loaded=loaded, stalled=near < 0.7 and v > 0, deliveries=0, crumbs_due=due)
         if tick % 2 == 0:
-            s.laser_m = [min(8.0, 2.0 + 0.01 * i) for i in range(361)]
-            s.regions = [x < 5 and y < 5, x > 28.33 and y > 28.33] + [False] * 6
+            s.laser_m = [min(LASER_MAX_RANGE_M, 2.0 + 0.01 * i) for i in range(LASER_BEAMS)]
+            s.regions = [x < 5 and y < 5, x > 28.33 and y > 28.33] + [False] * (REGION_COUNT - 2)
         wire = s.to_wire()
         wire.update(extra or {})
         return wire
@@ -414,7 +415,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                 continue
             if d.run == RUN and d.sender in owned:
                 heard[d.id] = d
-                if len(data) > 1400:
+                if len(data) > MAX_DATAGRAM_BYTES:
                     problems["own"].append(f"datagram {d.id} is {len(data)} bytes")
         by_sender: Dict[int, List[CrumbDatagram]] = {}
         for _, d in attached:
@@ -423,8 +424,8 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
                 problems["own"].append(f"attached datagram {d.id} was never broadcast on the crumb channel")
             elif heard[d.id] != d:
                 problems["own"].append(f"attached datagram {d.id} differs from the one broadcast")
-            if len(codec.encode_datagram(d).encode()) > 1400:
-                problems["own"].append(f"attached datagram {d.id} encodes to more than 1400 bytes")
+            if len(codec.encode_datagram(d).encode()) > MAX_DATAGRAM_BYTES:
+                problems["own"].append(f"attached datagram {d.id} encodes to more than {MAX_DATAGRAM_BYTES} bytes")
         # section 9: a crumb points goal-ward, the dropping robot's heading, reversed on the way home (loaded);
         # the ticks where loaded flips may count for either trip
         for _, d in attached:
@@ -455,7 +456,7 @@ def scenario_lockstep(command: str, res: Results, crumbs_mode: str) -> None:
         elif attached:
             res.ok("own_crumbs", f"{len(attached)} datagram(s) broadcast and attached at ticks "
                                  f"{sorted({t for t, _ in attached})} (loaded flips at {L1} and {L2}), seq from 0, "
-                                 f"<= 1400 bytes")
+                                 f"<= {MAX_DATAGRAM_BYTES} bytes")
         else:
             res.ok("own_crumbs", "the client broadcast no crumbs (nothing to attach)")
 

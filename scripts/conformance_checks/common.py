@@ -18,7 +18,8 @@ from arena_client import _json as J  # noqa: E402
 from arena_client.errors import DecodeError, ErrorCode  # noqa: E402
 from arena_client.framer import TOO_LONG, LineFramer  # noqa: E402
 from arena_client.messages import (  # noqa: E402, F401 (re-exported to client.py and server.py)
-    VERSION, Bye, Crumb, CrumbDatagram, Datagrams, Demand, End, Error, Fetch, Hello, Join, Report, Sensor, Welcome)
+    LASER_BEAMS, LASER_MAX_RANGE_M, MAX_DATAGRAM_BYTES, REGION_COUNT, VERSION, Bye, Crumb, CrumbDatagram, Datagrams,
+    Demand, End, Error, Fetch, Hello, Join, Report, Sensor, Welcome)
 
 CASES = ROOT / "protocol" / "examples" / "cases.json"
 RUN = "conformance-7f3a"

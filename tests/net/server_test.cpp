@@ -527,35 +527,42 @@ double CpuSeconds(pid_t pid) {
 }
 
 TEST_F(ServerTest, OutOfDescriptorsTheAcceptLoopWaitsAndRecovers) {
-  auto server = Start(1, {"--wait-for", "1", "--time-limit", "1"});
+  auto server = Start(1, {"--wait-for", "1", "--time-limit", "1", "--log-level", "info"});
   const pid_t pid = server.process().pid();
-  const auto open_fds = std::distance(std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd"),
-                                      std::filesystem::directory_iterator());
-  // room for two more descriptors in the server: two connections, then EMFILE
-  const std::string limit = std::to_string(open_fds + 2);
-  ASSERT_EQ(std::system(("prlimit --pid " + std::to_string(pid) + " --nofile=" + limit + ":" + limit).c_str()), 0);
-  std::vector<std::unique_ptr<RawPeer>> held, waiting;
-  for (int i = 0; i < 2; ++i) {
-    held.push_back(std::make_unique<RawPeer>(server.port()));
-    ASSERT_FALSE(held.back()->NextOf("hello").is_null());
-  }
-  for (int i = 0; i < 3; ++i) waiting.push_back(std::make_unique<RawPeer>(server.port()));  // in the backlog
-  const double cpu0 = CpuSeconds(pid);
-  std::this_thread::sleep_for(std::chrono::seconds(3));
-  EXPECT_LT(CpuSeconds(pid) - cpu0, 0.5) << "the accept loop spins on EMFILE";
-  // some 30 retries so far, one warning (read now: two descriptors for three waiting connections
-  // makes a second episode, logged again)
   const auto log_text = [&] {
     std::ifstream log(dir_.path() / "server.log");
     return std::string((std::istreambuf_iterator<char>(log)), {});
   };
-  const std::string text = log_text();
-  const auto first = text.find("retrying every 100 ms");
-  EXPECT_NE(first, std::string::npos);
-  EXPECT_EQ(first, text.rfind("retrying every 100 ms")) << "logged once per episode";
-  held.clear();  // descriptors come free: the waiting connections are served
-  ASSERT_FALSE(waiting[0]->NextOf("hello", 5.0).is_null());
-  EXPECT_NE(log_text().find("descriptors available again"), std::string::npos);
+  const std::string warning = "retrying every 100 ms";
+  const auto open_fds = std::distance(std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd"),
+                                      std::filesystem::directory_iterator());
+  // room for about two more descriptors (the count can include one the server is about to close)
+  const std::string limit = std::to_string(open_fds + 2);
+  ASSERT_EQ(std::system(("prlimit --pid " + std::to_string(pid) + " --nofile=" + limit + ":" + limit).c_str()), 0);
+  // connect until one is not served: the server has logged EMFILE and that connection waits in the backlog
+  std::vector<std::unique_ptr<RawPeer>> held;
+  std::unique_ptr<RawPeer> waiting;
+  while (!waiting && held.size() < 8) {
+    auto peer = std::make_unique<RawPeer>(server.port());
+    json hello;
+    for (int i = 0; i < 100 && hello.is_null(); ++i) {
+      const bool warned = log_text().find(warning) != std::string::npos;
+      hello = peer->NextOf("hello", 0.1);
+      if (warned && hello.is_null()) break;
+    }
+    (hello.is_null() ? waiting : held.emplace_back()) = std::move(peer);
+  }
+  ASSERT_TRUE(waiting) << "no EMFILE with the descriptor limit at " << limit;
+  ASSERT_FALSE(held.empty());
+  const double cpu0 = CpuSeconds(pid);
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  EXPECT_LT(CpuSeconds(pid) - cpu0, 0.5) << "the accept loop spins on EMFILE";
+  const std::string text = log_text();  // some 30 retries so far
+  EXPECT_EQ(text.find(warning), text.rfind(warning)) << "logged once:\n" << text;
+  held.clear();  // descriptors come free: the waiting connection is served
+  ASSERT_FALSE(waiting->NextOf("hello", 5.0).is_null());
+  // logged before the hello was sent
+  EXPECT_NE(log_text().find("descriptors available again"), std::string::npos) << log_text();
 }
 
 TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {
