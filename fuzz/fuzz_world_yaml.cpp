@@ -1,5 +1,6 @@
 // World files: any text gives a WorldDef or a LoadError, nothing else (no other exception,
-// no crash, no hang). Relative map paths resolve against maps/.
+// no crash, no hang). Relative map paths resolve against fuzz/maps/: 34 x 34 px copies of the maps,
+// since decoding a 333 x 333 image would take most of each run (fuzz_map_image fuzzes the decoder).
 #include <cstdint>
 #include <filesystem>
 #include <string>

@@ -1,7 +1,7 @@
 # Arena 'hard' environment (paper 5.2.1): as easy, narrow gap on the right closed (a dead end); from scripts/make_maps.py
 map:
   image: hard.png          # black = occupied, white = free
-  resolution_m: 0.1001     # metres per pixel (333 px = 33.33 m)
+  resolution_m: 1.0        # metres per pixel (fuzz/maps: 34 px = 34 m)
   origin_m: [0.0, 0.0]     # world position of the image's bottom-left corner
 zones:                     # up to 8 rectangles; region detector i reads zone i
   - name: home
