@@ -10,6 +10,8 @@ add_library(arena_core
   src/core/world_file.cpp
   src/core/ranger.cpp
   src/core/world.cpp
+  src/core/failures.cpp
+  src/core/map_events.cpp
   src/core/sensors/registry.cpp
   src/core/sensors/position.cpp
   src/core/sensors/compass.cpp
@@ -36,7 +38,7 @@ endif()
 add_library(arena_net
   src/net/server.cpp src/net/client_messages.cpp src/net/session.cpp src/net/connection_registry.cpp
   src/net/lockstep_barrier.cpp src/net/tick_clock.cpp src/net/crumb_relay.cpp src/net/sensor_message.cpp
-  src/net/metrics_writer.cpp)
+  src/net/metrics_writer.cpp src/net/radio_model.cpp)
 add_library(arena::net ALIAS arena_net)
 target_include_directories(arena_net PUBLIC include)
 target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE Boost::headers spdlog::spdlog

@@ -11,7 +11,7 @@
 const net = require('net');
 
 // copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
-const PROTOCOL = '1.1';
+const PROTOCOL = '1.2';
 const MAX_LINE_BYTES = 65536; // section 12: a line is at most 65536 bytes, terminator excluded
 const SONAR_BEAMS = 7;
 const SONAR_MAX_RANGE_M = 5.0;
@@ -108,11 +108,13 @@ function main() {
       case 'sensor': {
         // one demand per sensor message, answering its tick, even when nothing changed (section 8)
         if (!joined || !owned.has(message.robot)) return;
-        const d = wander(message, args.speed);
+        // a failed robot (section 5) stands still; its demand is refused but still answers the tick
+        const d = message.failed === true ? { speed: 0, turn: 0 } : wander(message, args.speed);
         send({ type: 'demand', robot: message.robot, tick: message.tick, speed_mps: d.speed, turn_rate_radps: d.turn });
         return;
       }
       case 'error':
+        if (message.code === 'robot_failed') return; // expected while the robot is failed (section 5)
         process.stderr.write(`controller.js: server error ${message.code}: ${message.message}\n`);
         // a refused join claims nothing: this controller gives up rather than retrying
         if (message.fatal || !joined) finish(1);

@@ -29,9 +29,9 @@ using detail::Path;
 namespace {
 
 constexpr std::string_view kErrorCodeNames[] = {
-    "malformed_json",   "unknown_type",  "missing_field", "bad_field",  "line_too_long",
-    "version_mismatch", "no_such_robot", "robot_taken",   "not_joined", "already_joined",
-    "not_owner",        "rate_limited",  "server_full",   "stale_tick", "internal",
+    "malformed_json", "unknown_type", "missing_field", "bad_field",      "line_too_long", "version_mismatch",
+    "no_such_robot",  "robot_taken",  "not_joined",    "already_joined", "not_owner",     "rate_limited",
+    "server_full",    "stale_tick",   "robot_failed",  "internal",
 };
 static_assert(std::size(kErrorCodeNames) == static_cast<std::size_t>(ErrorCode::kInternal) + 1);
 
@@ -324,6 +324,7 @@ Sensor DecodeSensor(const Json& o, const Path& p) {
   m.loaded = detail::ReadBool(Need(o, "loaded", p), p.Field("loaded"));
   m.stalled = detail::ReadBool(Need(o, "stalled", p), p.Field("stalled"));
   m.deliveries = static_cast<int>(detail::ReadInt(Need(o, "deliveries", p), p.Field("deliveries"), 0, INT_MAX));
+  if (const Json* v = Find(o, "failed"); v && !v->is_null()) m.failed = detail::ReadBool(*v, p.Field("failed"));
 
   // lockstep crumb announcements
   if (const Json* v = Find(o, "crumbs_due")) m.crumbs_due = ReadDatagramIds(*v, p.Field("crumbs_due"));
@@ -598,6 +599,7 @@ void EncodeSensor(const Sensor& m, std::string& out) {
   w.Key("loaded") += m.loaded ? "true" : "false";
   w.Key("stalled") += m.stalled ? "true" : "false";
   AppendInt(w.Key("deliveries"), m.deliveries);
+  if (m.failed) w.Key("failed") += "true";
   if (m.crumbs_due) detail::WriteDatagramIds(*m.crumbs_due, w.Key("crumbs_due"));
   w.Close();
   out += '\n';

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <map>
 
 #include "arena/cli.h"
 #include "arena/core/error.h"
@@ -29,6 +30,12 @@ int main(int argc, char** argv) {
   app.add_option("--speedup", opt.speedup, "realtime: simulated seconds per wall second")->check(CLI::PositiveNumber);
   app.add_option("--robots", robots, "override the world file's robot count");
   app.add_option("--noise-variance", noise_variance, "override noise.position_variance_m2 (m^2)");
+  std::map<std::string, std::string> sections;  // world file sections replaced by the command line
+  for (const char* key : {"failures", "map_events", "radio"})
+    app.add_option_function<std::string>(
+        std::string("--") + (std::string(key) == "map_events" ? "map-events" : key),
+        [&sections, key](const std::string& yaml) { sections[key] = yaml; },
+        std::string("replace the world file's '") + key + "' section by this YAML (README)");
   app.add_option("--time-limit", opt.time_limit_s, "end after this many simulated seconds (0: none)");
   app.add_option("--goal-window", opt.goal_window_s, "end this many seconds after the first goal (<0: never)");
   app.add_option("--deadline", opt.deadline_s, "lockstep: wall seconds a controller may take per tick");
@@ -55,6 +62,7 @@ int main(int argc, char** argv) {
       def.robots.poses.clear();
     }
     if (noise_variance >= 0) def.noise.position_variance_m2 = noise_variance;
+    for (const auto& [key, yaml] : sections) arena::OverrideWorldSection(def, key, yaml);
     if (def.robots.count == 0) throw arena::LoadError(world_path, "key 'robots.count': 0 robots, nothing to serve");
     arena::net::ServerHooks hooks;
 #ifdef ARENA_HAVE_RENDER

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -123,6 +124,11 @@ int main(int argc, char** argv) {
   app.add_option("--controller-arg", controller_args, "extra argument passed to every arena-controller (repeatable)");
   app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
   app.add_flag("--video", video, "also record DIR/run.avi");
+  std::map<std::string, std::string> sections;  // world file sections replaced, passed on to arena-server
+  for (const char* key : {"failures", "map-events", "radio"})
+    app.add_option_function<std::string>(
+        std::string("--") + key, [&sections, key](const std::string& yaml) { sections[key] = yaml; },
+        std::string("replace the world file's ") + key + " section by this YAML (README)");
   app.add_flag("--quiet", quiet, "no progress output");
   arena::cli::AddStandardOptions(app, "arena-trial", log_level);  // passed on to arena-server
   CLI11_PARSE(app, argc, argv);
@@ -130,7 +136,14 @@ int main(int argc, char** argv) {
   // the world file says how many robots, unless --robots overrides it
   int robots = 0;
   try {
-    robots = robots_option ? *robots_option : arena::LoadWorldFile(world).robots.count;
+    arena::WorldDef def = arena::LoadWorldFile(world);
+    if (robots_option) {
+      def.robots.count = *robots_option;
+      def.robots.poses.clear();
+    }
+    for (const auto& [key, yaml] : sections)
+      arena::OverrideWorldSection(def, key == "map-events" ? "map_events" : key, yaml);
+    robots = def.robots.count;
   } catch (const std::exception& e) {
     std::cerr << "arena-trial: " << e.what() << "\n";
     return 2;
@@ -191,6 +204,7 @@ int main(int argc, char** argv) {
   if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
+  for (const auto& [key, yaml] : sections) server_args.insert(server_args.end(), {"--" + key, yaml});
   int failures = 0;
   std::vector<std::string> problems;
   json commands = json::array();

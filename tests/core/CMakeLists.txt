@@ -7,3 +7,5 @@ arena_test(world_test SOURCES world_test.cpp LIBS arena::core box2d::box2d LABEL
 arena_test(rng_test SOURCES rng_test.cpp LIBS arena::core LABELS core)
 arena_test(draw_test SOURCES draw_test.cpp LIBS arena::core LABELS core)
 arena_test(sensor_unit_test SOURCES sensor_unit_test.cpp LIBS arena::core LABELS core)
+arena_test(disruptions_test SOURCES disruptions_test.cpp LIBS arena::core LABELS core)
+target_include_directories(disruptions_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src/core)

@@ -13,3 +13,7 @@ endif()
 if(ARENA_BUILD_BENCH)
   target_compile_definitions(programs_test PRIVATE ARENA_HAVE_BENCH)
 endif()
+
+arena_test(disruptions_trial_test SOURCES disruptions_trial_test.cpp LIBS arena::launch nlohmann_json::nlohmann_json
+           LABELS integration)
+target_include_directories(disruptions_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

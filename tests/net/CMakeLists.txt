@@ -13,3 +13,6 @@ arena_net_test(connection_registry_test)
 arena_net_test(crumb_relay_test)
 arena_net_test(sensor_message_test)
 arena_net_test(metrics_writer_test)
+arena_test(disruptions_server_test SOURCES disruptions_server_test.cpp LIBS arena::client arena::launch
+           nlohmann_json::nlohmann_json Threads::Threads LABELS integration SERIAL)
+target_include_directories(disruptions_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -118,7 +118,7 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   RawPeer peer(server.port());
   const json hello = peer.Next();
   ASSERT_EQ(hello["type"], "hello");
-  EXPECT_EQ(hello["protocol"], "1.1");
+  EXPECT_EQ(hello["protocol"], "1.2");
   EXPECT_EQ(hello["robots"], 2);
   EXPECT_EQ(hello["free_robots"], json::array({0, 1}));
   EXPECT_EQ(hello["crumb_port"], server.udp());

@@ -32,7 +32,7 @@ def test_parse_address():
 
 def test_handshake_demands_fetch_report_bye(server):
     a = Client.connect(server.address, name="py-a")
-    assert a.hello.protocol == "1.1" and a.hello.mode == "lockstep" and a.hello.run == server.run
+    assert a.hello.protocol == "1.2" and a.hello.mode == "lockstep" and a.hello.run == server.run
     assert a.hello.crumb_port == server.udp_port and a.hello.free_robots == [0, 1]
     assert a.welcome.robots == [0] and a.lockstep and a.welcome.deadline_s > 0
     b = Client.connect(server.address, name="py-b", robots=[1])

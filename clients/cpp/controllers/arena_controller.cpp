@@ -87,6 +87,12 @@ int main(int argc, char** argv) {
       auto it = brains.find(sensor->robot);
       if (it == brains.end()) continue;
       auto& brain = *it->second;
+      if (sensor->failed) {
+        // a failed robot (PROTOCOL.md section 5): its radio is off and its demand is refused, but
+        // the demand still answers the tick, so the controller stays in step for a repair
+        link.SendDemand(sensor->robot, sensor->tick, 0.0, 0.0, {});
+        continue;
+      }
       const auto received = inbox.Collect(*sensor);
       auto out = brain.Step(*sensor, received);
       std::vector<protocol::CrumbDatagram> sent;

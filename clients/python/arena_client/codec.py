@@ -353,6 +353,8 @@ def _decode_sensor(o: dict, p: str) -> Sensor:
     m.loaded = J.read_bool(J.need(o, "loaded", p), f"{p}.loaded")
     m.stalled = J.read_bool(J.need(o, "stalled", p), f"{p}.stalled")
     m.deliveries = J.read_int(J.need(o, "deliveries", p), f"{p}.deliveries", 0, J.INT_MAX)
+    if o.get("failed") is not None:
+        m.failed = J.read_bool(o["failed"], f"{p}.failed")
     # lockstep crumb announcements
     due = o.get("crumbs_due")
     if due is not None:

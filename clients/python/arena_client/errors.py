@@ -22,6 +22,7 @@ class ErrorCode(str, enum.Enum):
     RATE_LIMITED = "rate_limited"
     SERVER_FULL = "server_full"
     STALE_TICK = "stale_tick"
+    ROBOT_FAILED = "robot_failed"
     INTERNAL = "internal"
 
     @classmethod

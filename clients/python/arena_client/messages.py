@@ -1,4 +1,4 @@
-"""Every message of the Arena wire protocol 1.1 as a dataclass whose fields carry the wire names (PROTOCOL.md).
+"""Every message of the Arena wire protocol 1.2 as a dataclass whose fields carry the wire names (PROTOCOL.md).
 
 Units are SI and radians; angles are counter-clockwise (left) positive.  Optional wire fields are ``None`` when
 absent (a JSON ``null`` means the same).  ``to_wire()`` gives the message as a JSON-ready dict in the field order
@@ -12,10 +12,10 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple, Union
 from .errors import ErrorCode
 
 # the shared constants below are copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
-VERSION = "1.1"
+VERSION = "1.2"
 """The protocol version this package speaks, as sent in ``join``."""
 VERSION_MAJOR = 1
-VERSION_MINOR = 1
+VERSION_MINOR = 2
 MAX_LINE_BYTES = 65536
 """Longest line, in bytes, excluding the terminating "\\n" (or "\\r\\n")."""
 MAX_DATAGRAM_BYTES = 1400
@@ -134,6 +134,7 @@ class Sensor:
     loaded: bool = False
     stalled: bool = False
     deliveries: int = 0
+    failed: bool = False  # the robot has failed (since 1.2; on the wire only when true): demands are refused
     position_m: Optional[List[float]] = None  # the robot's estimate [x, y], metres
     heading_rad: Optional[float] = None  # compass, (-pi, pi], 0 = +x
     speed_mps: Optional[float] = None
@@ -161,6 +162,8 @@ class Sensor:
         w["loaded"] = bool(self.loaded)
         w["stalled"] = bool(self.stalled)
         w["deliveries"] = self.deliveries
+        if self.failed:
+            w["failed"] = True
         if self.crumbs_due is not None:
             w["crumbs_due"] = [[s, q] for s, q in self.crumbs_due]
         return w

@@ -13,6 +13,8 @@
 #include "arena/core/error.h"
 #include "arena/core/ranger.h"
 #include "arena/core/sensor_unit.h"
+#include "failures.h"
+#include "map_events.h"
 
 namespace arena {
 
@@ -78,6 +80,11 @@ World::World(WorldDef def, uint64_t seed) : def_(std::move(def)) {
   for (int i = 0; i < def_.robots.count; ++i) noise_rng_.emplace_back(seed, uint64_t(i) + 1);
   PlaceRobots(placement);
   BuildPhysics();
+  if (def_.failures.any())
+    failures_ = std::make_unique<FailureClock>(def_.failures, def_.robots.count, def_.physics.tick_s, seed);
+  if (!def_.map_events.empty()) map_events_ = std::make_unique<MapEventQueue>(def_.map_events, def_.physics.tick_s);
+  ApplyFailures();
+  ApplyMapEvents();
   UpdateSensors();
   UpdateTask();
 }
@@ -160,33 +167,7 @@ void World::BuildPhysics() {
   touching_.assign(robots_.size(), 0);
   touch_counter_ = std::make_unique<TouchCounter>(touching_);
   physics_->SetContactListener(touch_counter_.get());
-  const OccupancyGrid& g = def_.grid;
-  // the map: one static body, occupied cells merged into rectangles, plus a frame outside
-  b2BodyDef ground_def;
-  b2Body* ground = physics_->CreateBody(&ground_def);
-  b2FixtureDef wall;
-  wall.friction = float(def_.physics.friction);
-  auto add_box = [&](const Vec2& min, const Vec2& max) {
-    b2PolygonShape box;
-    const Vec2 c = 0.5 * (min + max), h = 0.5 * (max - min);
-    box.SetAsBox(float(h.x()), float(h.y()), ToB2(c), 0.0f);
-    wall.shape = &box;
-    ground->CreateFixture(&wall);
-  };
-  // Box2D's broad phase inserts fixtures one by one into its AABB tree: in row order the
-  // tree comes out poor (4x the node perimeter) and every query costs more; in Z-order
-  // it is near what a bulk build gives (bench/README.md)
-  std::vector<CellRect> rects = MergeOccupiedCells(g);
-  std::ranges::sort(rects, {},
-                    [](const CellRect& r) { return MortonKey(uint32_t(r.x0 + r.x1), uint32_t(r.y0 + r.y1)); });
-  for (const CellRect& r : rects)
-    add_box(g.origin_m + g.resolution_m * Vec2(r.x0, r.y0), g.origin_m + g.resolution_m * Vec2(r.x1, r.y1));
-  const Rect b = g.Bounds();
-  const double t = 1.0;
-  add_box({b.min_m.x() - t, b.min_m.y() - t}, {b.max_m.x() + t, b.min_m.y()});
-  add_box({b.min_m.x() - t, b.max_m.y()}, {b.max_m.x() + t, b.max_m.y() + t});
-  add_box({b.min_m.x() - t, b.min_m.y()}, {b.min_m.x(), b.max_m.y()});
-  add_box({b.max_m.x(), b.min_m.y()}, {b.max_m.x() + t, b.max_m.y()});
+  BuildGround();
 
   // the robots: dynamic squares driven by velocity each substep
   const float half = float(0.5 * def_.robots.footprint_m);
@@ -210,8 +191,88 @@ void World::BuildPhysics() {
   }
 }
 
+void World::BuildGround() {
+  if (ground_) physics_->DestroyBody(ground_);
+  const OccupancyGrid& g = def_.grid;
+  // the map: one static body, occupied cells merged into rectangles, plus a frame outside
+  b2BodyDef ground_def;
+  b2Body* ground = ground_ = physics_->CreateBody(&ground_def);
+  b2FixtureDef wall;
+  wall.friction = float(def_.physics.friction);
+  auto add_box = [&](const Vec2& min, const Vec2& max) {
+    b2PolygonShape box;
+    const Vec2 c = 0.5 * (min + max), h = 0.5 * (max - min);
+    box.SetAsBox(float(h.x()), float(h.y()), ToB2(c), 0.0f);
+    wall.shape = &box;
+    ground->CreateFixture(&wall);
+  };
+  // Box2D's broad phase inserts fixtures one by one into its AABB tree: in row order the
+  // tree comes out poor (4x the node perimeter) and every query costs more; in Z-order
+  // it is near what a bulk build gives (bench/README.md)
+  std::vector<CellRect> rects = MergeOccupiedCells(g);
+  std::ranges::sort(rects, {},
+                    [](const CellRect& r) { return MortonKey(uint32_t(r.x0 + r.x1), uint32_t(r.y0 + r.y1)); });
+  for (const CellRect& r : rects)
+    add_box(g.origin_m + g.resolution_m * Vec2(r.x0, r.y0), g.origin_m + g.resolution_m * Vec2(r.x1, r.y1));
+  const Rect b = g.Bounds();
+  const double t = 1.0;
+  add_box({b.min_m.x() - t, b.min_m.y() - t}, {b.max_m.x() + t, b.min_m.y()});
+  add_box({b.min_m.x() - t, b.max_m.y()}, {b.max_m.x() + t, b.max_m.y() + t});
+  add_box({b.min_m.x() - t, b.min_m.y()}, {b.min_m.x(), b.max_m.y()});
+  add_box({b.max_m.x(), b.min_m.y()}, {b.max_m.x() + t, b.max_m.y()});
+}
+
+void World::ApplyFailures() {
+  if (!failures_) return;
+  failures_->Due(tick_, fail_now_, repair_now_);
+  // a failed robot is a static body: it stops where it is and others cannot push it
+  for (int i : repair_now_) {
+    robots_[i].failed = false;
+    bodies_[i]->SetType(b2_dynamicBody);
+    bodies_[i]->SetAwake(true);
+    ++disruptions_.repairs;
+  }
+  for (int i : fail_now_) {
+    RobotState& r = robots_[i];
+    r.failed = true;
+    r.demand_speed_mps = r.demand_turn_radps = 0.0;
+    bodies_[i]->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
+    bodies_[i]->SetAngularVelocity(0.0f);
+    bodies_[i]->SetType(b2_staticBody);
+    ++disruptions_.failures;
+  }
+}
+
+void World::ApplyMapEvents() {
+  if (!map_events_) return;
+  const OccupancyGrid& g = def_.grid;
+  // a closing event waits while any robot's circumscribed circle reaches its cells
+  const double reach = 0.5 * def_.robots.footprint_m * std::numbers::sqrt2;
+  auto in_way = [&](const CellRect& c) {
+    const Vec2 lo = g.origin_m + g.resolution_m * Vec2(c.x0, c.y0), hi = g.origin_m + g.resolution_m * Vec2(c.x1, c.y1);
+    for (const RobotState& r : robots_) {
+      const Vec2 nearest = r.position_m.cwiseMax(lo).cwiseMin(hi);
+      if ((nearest - r.position_m).norm() < reach) return true;
+    }
+    return false;
+  };
+  const size_t before = map_events_->pending();
+  if (!map_events_->Apply(tick_, def_.grid, in_way)) {
+    disruptions_.map_events += int(before - map_events_->pending());
+    return;
+  }
+  disruptions_.map_events += int(before - map_events_->pending());
+  // the physics, every range sensor and the pictures read the changed grid from this tick on
+  BuildGround();
+  ranger_ = std::make_unique<Ranger>(def_.grid, 0.5 * def_.robots.footprint_m);
+  ranger_->SetTargets(targets_);
+}
+
+size_t World::pending_map_events() const { return map_events_ ? map_events_->pending() : 0; }
+
 bool World::SetDemand(int robot, double speed_mps, double turn_rate_radps) {
   RobotState& r = robots_.at(robot);
+  if (r.failed) return false;
   if (!std::isfinite(speed_mps) || !std::isfinite(turn_rate_radps)) return false;
   const double vmax = def_.robots.max_speed_mps, wmax = def_.robots.max_turn_rate_radps;
   r.demand_speed_mps = std::clamp(speed_mps, -vmax, vmax);
@@ -236,9 +297,10 @@ void World::Step() {
       const RobotState& r = robots_[i];
       b2Body* body = bodies_[i];
       const b2Rot& q = body->GetTransform().q;  // cos and sin of the body's angle, as Box2D keeps them
-      const float v = r.broken ? 0.0f : float(r.demand_speed_mps);
+      const bool stopped = r.broken || r.failed;
+      const float v = stopped ? 0.0f : float(r.demand_speed_mps);
       body->SetLinearVelocity(b2Vec2(v * q.c, v * q.s));
-      body->SetAngularVelocity(r.broken ? 0.0f : float(r.demand_turn_radps));
+      body->SetAngularVelocity(stopped ? 0.0f : float(r.demand_turn_radps));
     }
     physics_->Step(dt, p.velocity_iterations, p.position_iterations);
   }
@@ -275,6 +337,8 @@ void World::Step() {
     r.stalled = touching_[i] > 0;
     task_.stalled_robot_ticks += r.stalled;
   }
+  ApplyFailures();
+  ApplyMapEvents();
   UpdateSensors();
   UpdateTask();
   step_times_ = {std::chrono::duration<double>(stepped - started).count(),
@@ -354,7 +418,9 @@ uint64_t World::StateHash() const {
     f.Add(r.reading.position_m.x());
     f.Add(r.reading.position_m.y());
     f.Add(noise_rng_[i].StateDigest());
+    if (failures_) f.Add(r.failed);
   }
+  if (map_events_) f.Add(map_events_->pending());
   f.Add(task_.deliveries);
   return f.h;
 }

@@ -136,7 +136,84 @@ SensorSet ParseSensors(const YAML::Node& n, const Section& parent) {
   return set;
 }
 
+FailuresDef ParseFailures(const YAML::Node& node, const std::string& source) {
+  const Section f(node, "failures", source, {"schedule", "mean_time_to_failure_s", "repair_after_s"});
+  FailuresDef def;
+  def.mean_time_to_failure_s = f.Number("mean_time_to_failure_s", 0.0, 0.0, 1e9);
+  def.repair_after_s = f.Number("repair_after_s", 0.0, 0.0, 1e9);
+  if (!f.Has("schedule")) return def;
+  const YAML::Node schedule = f.Node("schedule");
+  if (!schedule.IsSequence()) f.Fail("failures.schedule", "expected a list of {time_s, robots or fraction}");
+  for (size_t i = 0; i < schedule.size(); ++i) {
+    const std::string where = "failures.schedule[" + std::to_string(i) + "]";
+    const Section e(schedule[i], where, source, {"time_s", "robots", "fraction", "spread_s"});
+    if (!e.Has("time_s") || e.Has("robots") == e.Has("fraction"))
+      e.Fail(where, "needs time_s and one of robots, fraction");
+    FailureEventDef event;
+    event.time_s = e.Number("time_s", 0.0, 0.0, 1e9);
+    event.fraction = e.Number("fraction", 0.0, 0.0, 1.0);
+    event.spread_s = e.Number("spread_s", 0.0, 0.0, 1e9);
+    if (e.Has("robots")) {
+      const YAML::Node ids = e.Node("robots");
+      if (!ids.IsSequence()) e.Fail(where + ".robots", "expected a list of robot ids");
+      for (const auto& id : ids) event.robots.push_back(e.As<int>(id, where + ".robots"));
+    }
+    def.schedule.push_back(std::move(event));
+  }
+  return def;
+}
+
+std::vector<MapEventDef> ParseMapEvents(const YAML::Node& events, const std::string& source) {
+  if (!events.IsSequence())
+    throw LoadError(source, "key 'map_events': expected a list of {time_s, min_m, max_m, occupied}");
+  std::vector<MapEventDef> out;
+  for (size_t i = 0; i < events.size(); ++i) {
+    const std::string where = "map_events[" + std::to_string(i) + "]";
+    const Section e(events[i], where, source, {"time_s", "min_m", "max_m", "occupied"});
+    if (!e.Has("time_s") || !e.Has("min_m") || !e.Has("max_m")) e.Fail(where, "needs time_s, min_m and max_m");
+    out.push_back({e.Number("time_s", 0.0, 0.0, 1e9),
+                   {e.Point(e.Node("min_m"), where + ".min_m"), e.Point(e.Node("max_m"), where + ".max_m")},
+                   e.Get<bool>("occupied", true)});
+  }
+  return out;
+}
+
+RadioDef ParseRadio(const YAML::Node& node, const std::string& source) {
+  const Section r(node, "radio", source, {"loss", "range_m", "latency_ticks"});
+  RadioDef def;
+  def.loss = r.Number("loss", 0.0, 0.0, 1.0);
+  def.range_m = r.Number("range_m", 0.0, 0.0, 1e9);
+  def.latency_ticks = int(r.Number("latency_ticks", 0, 0, kMaxRadioLatencyTicks));
+  return def;
+}
+
+// the sections a command line may replace (--failures, --map-events, --radio)
+constexpr const char* kOverridable[] = {"failures", "map_events", "radio"};
+
+void ParseOverridable(WorldDef& def, const std::string& key, const YAML::Node& node, const std::string& source) {
+  if (key == "failures")
+    def.failures = ParseFailures(node, source);
+  else if (key == "map_events")
+    def.map_events = ParseMapEvents(node, source);
+  else
+    def.radio = ParseRadio(node, source);
+}
+
 }  // namespace
+
+void OverrideWorldSection(WorldDef& def, const std::string& key, const std::string& yaml_text) {
+  if (std::none_of(std::begin(kOverridable), std::end(kOverridable), [&](const char* k) { return key == k; }))
+    throw LoadError(def.source, "key '" + key + "' cannot be overridden (failures, map_events, radio)");
+  const std::string source = def.source + " (--" + key + ")";
+  YAML::Node node;
+  try {
+    node = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw LoadError(source, std::string("invalid YAML: ") + e.what());
+  }
+  ParseOverridable(def, key, node, source);
+  ValidateWorld(def);
+}
 
 WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& base_dir, const std::string& source) {
   YAML::Node root;
@@ -147,7 +224,9 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
   }
   WorldDef def;
   def.source = source;
-  const Section top(root, "", source, {"map", "zones", "home_zone", "goal_zone", "robots", "noise", "physics"});
+  const Section top(
+      root, "", source,
+      {"map", "zones", "home_zone", "goal_zone", "robots", "noise", "physics", "failures", "map_events", "radio"});
   if (!top.Has("map")) top.Fail("missing key 'map'");
   def.grid =
       ParseMap(Section(top.Node("map"), "map", source, {"image", "ros", "ascii", "resolution_m", "origin_m", "negate"}),
@@ -214,6 +293,8 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
     pd.position_iterations = int(p.Number("position_iterations", pd.position_iterations, 0, 100));
     pd.friction = p.Number("friction", pd.friction, 0.0, 10.0);
   }
+  for (const char* key : kOverridable)
+    if (top.Has(key)) ParseOverridable(def, key, top.Node(key), source);
   ValidateWorld(def);
   return def;
 }
@@ -257,6 +338,20 @@ void ValidateWorld(const WorldDef& def) {
   for (const auto& p : r.poses)
     if (!p.allFinite() || !bounds.Contains(p.head<2>()))
       throw LoadError(src, "key 'robots.poses': a pose lies outside the map");
+  for (size_t i = 0; i < def.failures.schedule.size(); ++i)
+    for (int id : def.failures.schedule[i].robots)
+      if (id < 0 || id >= r.count)
+        throw LoadError(src, "key 'failures.schedule[" + std::to_string(i) + "].robots': no robot " +
+                                 std::to_string(id) + " (the world has " + std::to_string(r.count) + ")");
+  for (size_t i = 0; i < def.map_events.size(); ++i) {
+    const Rect& e = def.map_events[i].rect;
+    const std::string key = "key 'map_events[" + std::to_string(i) + "]': ";
+    if (!(e.min_m.x() < e.max_m.x() && e.min_m.y() < e.max_m.y()))
+      throw LoadError(src, key + "min_m must be below and left of max_m");
+    if (e.min_m.x() < bounds.min_m.x() - 1e-6 || e.min_m.y() < bounds.min_m.y() - 1e-6 ||
+        e.max_m.x() > bounds.max_m.x() + 1e-6 || e.max_m.y() > bounds.max_m.y() + 1e-6)
+      throw LoadError(src, key + "the rectangle lies outside the map");
+  }
 }
 
 }  // namespace arena

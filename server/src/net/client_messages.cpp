@@ -35,7 +35,7 @@ void Server::Impl::Handle(Session& s, protocol::Join& join) {
     if (registry.ClaimedCount() >= opt.wait_for) StartTicks();
   } else {  // realtime: the robot is live at once
     std::string line;
-    for (int id : ids) protocol::EncodeSensor(MakeSensor(world, id, opt.mode, relay.due()), line);
+    for (int id : ids) protocol::EncodeSensor(MakeSensor(world, id, opt.mode, DueFor(id)), line);
     s.Send(line, true);
   }
 }
@@ -51,6 +51,7 @@ void Server::Impl::Handle(Session& s, protocol::Demand& d) {
   if (world.robot(d.robot).broken)
     return s.SendError(ErrorCode::kNotOwner, "robot " + std::to_string(d.robot) + " is broken", false, d.robot);
   if (opt.mode == Mode::kRealtime) {
+    if (world.robot(d.robot).failed) return RefuseFailed(s, d.robot);
     world.SetDemand(d.robot, d.speed_mps, d.turn_rate_radps);  // latest wins; clamped
     return;
   }
@@ -70,8 +71,20 @@ void Server::Impl::Handle(Session& s, protocol::Demand& d) {
         ErrorCode::kBadField,
         "demand.tick " + std::to_string(d.tick) + " is in the future (now " + std::to_string(world.tick()) + ")", false,
         d.robot);
+  if (world.robot(d.robot).failed) {
+    // the demand still answers the tick, so the controller stays in step for a repair; its
+    // speeds and crumb copies are dropped (a failed robot neither moves nor announces)
+    RefuseFailed(s, d.robot);
+    if (barrier.Answer(d.robot, 0.0, 0.0)) AdvanceWhenAnswered();
+    return;
+  }
   if (d.crumbs) relay.Announce(d.robot, std::move(*d.crumbs));
   if (barrier.Answer(d.robot, d.speed_mps, d.turn_rate_radps)) AdvanceWhenAnswered();
+}
+
+void Server::Impl::RefuseFailed(Session& s, int robot) {
+  s.SendError(ErrorCode::kRobotFailed, "robot " + std::to_string(robot) + " has failed: its demand is refused", false,
+              robot);
 }
 
 void Server::Impl::Handle(Session& s, protocol::Fetch& f) {

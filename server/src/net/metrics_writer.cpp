@@ -34,6 +34,7 @@ json MetricsJson(const RunSummary& run) {
               {"deliveries", r.deliveries},
               {"loaded", r.loaded},
               {"broken", r.broken},
+              {"failed", r.failed},
               {"disconnects", rec.disconnects},
               {"odometer_m", r.odometer_m},
               {"report", rec.report}};
@@ -86,6 +87,15 @@ json MetricsJson(const RunSummary& run) {
   m["first_goal_robot"] = task.first_goal_robot ? json(*task.first_goal_robot) : json(nullptr);
   // deliveries within the window after the first goal (paper, section 5.2.2)
   m["deliveries"] = task.first_goal_s ? task.deliveries - run.deliveries_at_first_goal.value_or(0) : 0;
+  // failures and map events (world file `failures`, `map_events`)
+  const DisruptionStats& d = world.disruptions();
+  int failed_now = 0;
+  for (int i = 0; i < world.robot_count(); ++i) failed_now += world.robot(i).failed;
+  m["disruptions"] = {{"failures", d.failures},
+                      {"repairs", d.repairs},
+                      {"failed_at_end", failed_now},
+                      {"map_events_applied", d.map_events},
+                      {"map_events_pending", world.pending_map_events()}};
   m["sessions"] = {{"refused_connections", run.refused_connections},
                    {"sensor_dropped", run.sessions.sensor_dropped},
                    {"errors_sent", run.sessions.errors_sent},

@@ -17,6 +17,7 @@ protocol::Sensor MakeSensor(const World& world, int robot, protocol::Mode mode,
   m.loaded = r.loaded;
   m.stalled = r.stalled;
   m.deliveries = r.deliveries;
+  m.failed = r.failed;
   if (mode == protocol::Mode::kLockstep) m.crumbs_due.emplace(due.begin(), due.end());
   return m;
 }

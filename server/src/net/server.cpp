@@ -50,7 +50,10 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
       clock(io),
       barrier(io),
       registry(world.robot_count(), opt.max_connections),
-      relay(opt.run_id, opt.max_stored_datagrams) {
+      relay(opt.run_id, opt.max_stored_datagrams),
+      radio(world.def().radio, opt.seed, world.robot_count()) {
+  if (radio.on() && opt.mode == Mode::kRealtime)
+    throw std::invalid_argument("the radio model (world file 'radio') needs --mode lockstep (README)");
   // TCP on the given host (loopback by default)
   const tcp::endpoint endpoint(asio::ip::make_address(opt.host), opt.port);
   acceptor.open(endpoint.protocol());
@@ -122,6 +125,12 @@ void Server::Impl::AdvanceWhenAnswered() {
 void Server::Impl::Advance() {
   barrier.Close(world);
   relay.AdvanceDue();
+  if (radio.on()) {
+    // sent on this tick, from where the senders are now
+    std::vector<Vec2> positions(world.robot_count());
+    for (int i = 0; i < world.robot_count(); ++i) positions[i] = world.robot(i).position_m;
+    radio.Send(world.tick() + 1, relay.due(), positions);
+  }
   StepAndPublish();
   if (!ended) AwaitDemands();
 }
@@ -129,8 +138,11 @@ void Server::Impl::Advance() {
 void Server::Impl::StepAndPublish() {
   const auto work_start = Clock::now();
   world.Step();
+  if (radio.on()) radio.Deliver(world.tick());
   // a datagram announced this tick stays fetchable for a while even with a very short crumb lifetime
-  relay.Expire(world.time_s(), std::max(opt.crumb_lifetime_s, 10 * world.def().physics.tick_s));
+  // (and the radio's latency)
+  relay.Expire(world.time_s(),
+               std::max(opt.crumb_lifetime_s, (10 + world.def().radio.latency_ticks) * world.def().physics.tick_s));
   if (hooks.on_tick) hooks.on_tick(world, LiveCrumbs());
   // end conditions
   const auto& task = world.task();
@@ -162,7 +174,7 @@ void Server::Impl::Publish() {
     for (int robot : session->robots()) {
       if (world.robot(robot).broken || registry.owner(robot) != id) continue;
       line.clear();
-      protocol::EncodeSensor(MakeSensor(world, robot, opt.mode, relay.due()), line);
+      protocol::EncodeSensor(MakeSensor(world, robot, opt.mode, DueFor(robot)), line);
       session->Send(line, true);
     }
   }
@@ -228,7 +240,13 @@ void Server::Impl::WriteOutputs() {
                          registry.refused(),
                          clock.lateness_ms(),
                          clock.work_ms()};
-    WriteJsonFile(opt.metrics_path, MetricsJson(run), 2, "metrics");
+    nlohmann::json metrics = MetricsJson(run);
+    if (radio.on()) {
+      const RadioStats& r = radio.stats();
+      metrics["radio"] = {
+          {"offered", r.offered}, {"out_of_range", r.out_of_range}, {"lost", r.lost}, {"delivered", r.delivered}};
+    }
+    WriteJsonFile(opt.metrics_path, metrics, 2, "metrics");
   }
   if (!opt.crumbs_path.empty()) WriteJsonFile(opt.crumbs_path, CrumbsJson(LiveCrumbs()), -1, "crumbs");
 }

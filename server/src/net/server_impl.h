@@ -18,6 +18,7 @@
 #include "connection_registry.h"
 #include "crumb_relay.h"
 #include "lockstep_barrier.h"
+#include "radio_model.h"
 #include "session.h"
 #include "tick_clock.h"
 
@@ -57,6 +58,9 @@ struct Server::Impl : SessionHost {
   void Handle(Session& s, protocol::Report& r);
   void Handle(Session& s, protocol::Bye&);
   bool CheckOwner(Session& s, int robot);
+  // the datagrams robot applies this tick: all announced ones, or with the radio model those that reach it
+  std::span<const protocol::DatagramId> DueFor(int robot) const { return radio.on() ? radio.due(robot) : relay.due(); }
+  void RefuseFailed(Session& s, int robot);
 
   static constexpr size_t kMaxFreeListed = 1000;
   static constexpr std::chrono::milliseconds kAcceptBackoff{100};  // wait when out of descriptors
@@ -74,6 +78,7 @@ struct Server::Impl : SessionHost {
   LockstepBarrier barrier;
   ConnectionRegistry registry;
   CrumbRelay relay;
+  RadioModel radio;
   bool started = false, ended = false;
   std::string end_reason;
   Clock::time_point run_start, wall_end;

@@ -123,6 +123,11 @@ def main(argv: Optional[List[str]] = None) -> int:
             brain = brains.get(sensor.robot)
             if brain is None:
                 continue
+            if sensor.failed:
+                # a failed robot (PROTOCOL.md section 5): its radio is off and its demand is refused, but
+                # the demand still answers the tick, so the controller stays in step for a repair
+                link.send_demand(sensor.robot, sensor.tick, 0.0, 0.0, [])
+                continue
             received = inbox.collect(sensor)
             out = brain.step(sensor, received)
             sent = channel.broadcast(sensor.robot, out.announce) if out.announce else []

@@ -25,6 +25,7 @@ enum class ErrorCode {
   kRateLimited,
   kServerFull,
   kStaleTick,
+  kRobotFailed,
   kInternal,
 };
 

@@ -91,10 +91,11 @@ struct Sensor {
   std::optional<std::array<double, kLaserBeams>> laser_m;  ///< ranges, beam i at -90 + 0.5 i deg, metres; 5 Hz
   std::optional<std::array<bool, kRegionCount>> regions;   ///< inside each region detector; 5 Hz
   std::optional<double> home_bearing_rad;                  ///< bearing to home relative to the heading, left positive
-  std::optional<double> goal_bearing_rad;             ///< bearing to the goal relative to the heading, left positive
-  bool loaded = false;                                ///< carrying a unit of resource
-  bool stalled = false;                               ///< pushing against something
-  int deliveries = 0;                                 ///< units delivered home so far
+  std::optional<double> goal_bearing_rad;  ///< bearing to the goal relative to the heading, left positive
+  bool loaded = false;                     ///< carrying a unit of resource
+  bool stalled = false;                    ///< pushing against something
+  int deliveries = 0;                      ///< units delivered home so far
+  bool failed = false;  ///< the robot has failed (since 1.2; on the wire only when true): its demands are refused
   std::optional<std::vector<DatagramId>> crumbs_due;  ///< lockstep: datagrams to apply first, canonical order
 
   friend bool operator==(const Sensor&, const Sensor&) = default;

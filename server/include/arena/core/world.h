@@ -20,6 +20,8 @@ class b2ContactListener;
 namespace arena {
 
 struct SensorUnit;
+class FailureClock;
+class MapEventQueue;
 
 /// Per-robot state of the run (what changes each tick).
 struct RobotState {
@@ -30,6 +32,7 @@ struct RobotState {
   bool stalled = false;  ///< touching a wall or robot at the end of the last tick
   bool loaded = false;   ///< carrying a unit from the goal
   bool broken = false;   ///< its controller failed: it stands still
+  bool failed = false;   ///< the robot failed (world file `failures`): a fixed obstacle until repaired
   int deliveries = 0;
   double odometer_m = 0.0;          ///< distance travelled (drives odometric drift)
   Vec2 drift_m = Vec2::Zero();      ///< accumulated odometric drift of the position estimate
@@ -44,6 +47,13 @@ struct TaskStats {
   std::optional<double> first_goal_s;  ///< when the first robot reached the goal zone
   std::optional<int> first_goal_robot;
   int64_t stalled_robot_ticks = 0;  ///< robot-ticks spent touching something
+};
+
+/// Counts of the failures and map events of the run so far.
+struct DisruptionStats {
+  int failures = 0;    ///< robots that failed (each failure counted)
+  int repairs = 0;     ///< failed robots repaired
+  int map_events = 0;  ///< map events applied
 };
 
 /// Wall time of the phases of the last tick, for benchmarks.
@@ -61,8 +71,8 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  /// Sets the demand for a robot; clamped to its limits, a non-finite value is ignored.
-  /// Returns false when a value had to be clamped or was refused.
+  /// Sets the demand for a robot; clamped to its limits, a non-finite value is ignored, and so
+  /// is any demand for a failed robot. Returns false when a value had to be clamped or was refused.
   bool SetDemand(int robot, double speed_mps, double turn_rate_radps);
 
   /// Marks a robot broken: it stops for the rest of the run.
@@ -79,6 +89,9 @@ class World {
   const RobotState& robot(int i) const { return robots_[i]; }
   const SensorReading& reading(int i) const { return robots_[i].reading; }
   const TaskStats& task() const { return task_; }
+  const DisruptionStats& disruptions() const { return disruptions_; }
+  /// Map events not yet applied (a closing one waits while a robot is in the way).
+  size_t pending_map_events() const;
   const StepTimes& step_times() const { return step_times_; }
   const WorldDef& def() const { return def_; }
   const Ranger& ranger() const { return *ranger_; }
@@ -89,6 +102,9 @@ class World {
 
  private:
   void BuildPhysics();
+  void BuildGround();
+  void ApplyFailures();
+  void ApplyMapEvents();
   void PlaceRobots(Rng& rng);
   void UpdateSensors();
   void UpdateTask();
@@ -100,6 +116,7 @@ class World {
   std::unique_ptr<b2ContactListener> touch_counter_;
   std::unique_ptr<b2World> physics_;
   std::vector<b2Body*> bodies_;
+  b2Body* ground_ = nullptr;  // the map's static fixtures, rebuilt when a map event changes it
   std::unique_ptr<Ranger> ranger_;
   std::vector<RobotState> robots_;
   std::vector<Rng> noise_rng_;
@@ -112,6 +129,11 @@ class World {
   int substeps_ = 1;
   TaskStats task_;
   StepTimes step_times_;
+  // failures and map events: null when the world file has none (then nothing of them runs)
+  std::unique_ptr<FailureClock> failures_;
+  std::unique_ptr<MapEventQueue> map_events_;
+  std::vector<int> fail_now_, repair_now_;
+  DisruptionStats disruptions_;
 };
 
 }  // namespace arena

@@ -89,6 +89,41 @@ struct PhysicsDef {
   double friction = 0.8;        ///< robot-wall and robot-robot Coulomb friction
 };
 
+/// One entry of a failure schedule (ours, beyond the paper): the named robots, or a fraction of
+/// the team drawn from the seed, fail at time_s (each drawn robot at a uniform time in
+/// [time_s, time_s + spread_s]).
+struct FailureEventDef {
+  double time_s = 0.0;      ///< simulated seconds
+  std::vector<int> robots;  ///< these robots fail
+  double fraction = 0.0;    ///< or round(fraction * count) robots drawn from the seed
+  double spread_s = 0.0;    ///< fraction: each drawn robot fails at a uniform time in [time_s, time_s + spread_s]
+};
+
+/// Robot failures (ours): a failed robot stops where it is and stays an obstacle until repaired.
+struct FailuresDef {
+  std::vector<FailureEventDef> schedule;
+  /// Random failures: each working robot's time to failure is exponential with this mean, s; 0 = none.
+  double mean_time_to_failure_s = 0.0;
+  /// A failed robot works again this long after it failed, s; 0 = never.
+  double repair_after_s = 0.0;
+  bool any() const { return !schedule.empty() || mean_time_to_failure_s > 0.0; }
+};
+
+/// A timed change of the map (ours): the cells whose centres lie in rect become occupied or free.
+struct MapEventDef {
+  double time_s = 0.0;  ///< simulated seconds; applied at the first tick at or after it
+  Rect rect;
+  bool occupied = true;  ///< true: an obstacle appears (a door closes); false: the cells clear
+};
+
+/// The radio model of the crumb channel (ours); all off by default.
+struct RadioDef {
+  double loss = 0.0;      ///< probability that a receiver misses a datagram, independently per receiver
+  double range_m = 0.0;   ///< receivers farther than this from the sender at the send time miss it; 0 = unlimited
+  int latency_ticks = 0;  ///< ticks between the send and the delivery
+  bool on() const { return loss > 0.0 || range_m > 0.0 || latency_ticks > 0; }
+};
+
 /// The substep count a world runs with (resolves "auto").
 int EffectiveSubsteps(const PhysicsDef& physics, double max_speed_mps);
 
@@ -101,6 +136,9 @@ struct WorldDef {
   RobotsDef robots;
   NoiseDef noise;
   PhysicsDef physics;
+  FailuresDef failures;
+  std::vector<MapEventDef> map_events;  ///< in the order given; sorted by time when applied
+  RadioDef radio;
 
   /// Index of a zone by name, or -1.
   int ZoneIndex(const std::string& name) const;
@@ -108,6 +146,7 @@ struct WorldDef {
 
 inline constexpr int kMaxZones = int(protocol::kRegionCount);  ///< region detector i reads zone i
 inline constexpr int kMaxRobots = 100000;
+inline constexpr int kMaxRadioLatencyTicks = 100;  ///< radio.latency_ticks: at most 10 s at the paper's tick
 
 /// Parses a world file; relative paths resolve against its directory. Throws LoadError
 /// naming the file, the key and the problem; an unknown key is an error.
@@ -116,6 +155,10 @@ WorldDef LoadWorldFile(const std::filesystem::path& path);
 /// Parses world YAML text; `base_dir` resolves the map path, `source` names it in errors.
 WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& base_dir,
                     const std::string& source = "inline");
+
+/// Replaces one section of a loaded world (`failures`, `map_events` or `radio`) by its YAML text, as
+/// the world file would give it, and checks the world again; throws LoadError.
+void OverrideWorldSection(WorldDef& def, const std::string& key, const std::string& yaml_text);
 
 /// Checks the cross-field rules (zones inside the map, robot count, limits); throws LoadError.
 void ValidateWorld(const WorldDef& def);
