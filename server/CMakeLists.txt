@@ -38,7 +38,8 @@ endif()
 add_library(arena_net
   src/net/server.cpp src/net/client_messages.cpp src/net/session.cpp src/net/connection_registry.cpp
   src/net/lockstep_barrier.cpp src/net/tick_clock.cpp src/net/crumb_relay.cpp src/net/sensor_message.cpp
-  src/net/metrics_writer.cpp src/net/radio_model.cpp)
+  src/net/metrics_writer.cpp src/net/radio_model.cpp
+  src/net/realtime_radio.cpp)
 add_library(arena::net ALIAS arena_net)
 target_include_directories(arena_net PUBLIC include)
 target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE Boost::headers spdlog::spdlog

@@ -3,8 +3,11 @@
 
 #include <cmath>
 #include <map>
+#include <set>
+#include <thread>
 
 #include "arena/client/client.h"
+#include "arena/client/crumb_channel.h"
 #include "arena_processes.h"
 
 namespace arena::testing {
@@ -88,11 +91,48 @@ TEST(DisruptionsServer, TheRadioModelsLossRangeAndLatencyPerReceiver) {
   EXPECT_EQ(m["radio"]["lost"].get<int>() + m["radio"]["delivered"].get<int>(), m["radio"]["out_of_range"]);
 }
 
-TEST(DisruptionsServer, TheRadioModelIsRefusedInRealtime) {
+TEST(DisruptionsServer, InRealtimeEachConnectionGetsItsOwnPortAndTheServerRelaysByTheModel) {
   ScratchDir dir;
-  const auto world = dir.Write("world.yaml", RoomWorld(1));
-  EXPECT_THROW(ServerProcess(world, {"--mode", "realtime", "--radio", "{loss: 0.5}"}, dir.path() / "server.log"),
-               std::runtime_error);
+  const auto world = dir.Write("world.yaml", RoomWorld(3));
+  ServerProcess server(world, {"--mode", "realtime", "--time-limit", "60", "--radio", "{loss: 0.3, range_m: 2.0}"},
+                       dir.path() / "server.log");
+  std::vector<std::unique_ptr<client::Client>> links;
+  std::vector<std::unique_ptr<client::CrumbChannel>> channels;
+  std::set<int> ports;
+  for (int i = 0; i < 3; ++i) {
+    links.push_back(std::make_unique<client::Client>(client::ConnectOptions{"127.0.0.1", server.port(), "t", {i}, 0}));
+    const auto& hello = links.back()->hello();
+    ports.insert(hello.crumb_port);
+    channels.push_back(std::make_unique<client::CrumbChannel>(uint16_t(hello.crumb_port), hello.crumb_address,
+                                                              hello.run, links.back()->welcome().crumb_key));
+  }
+  EXPECT_EQ(ports.size(), 3u) << "a port per connection";
+  // robot 0 broadcasts 300 one-crumb datagrams; robot 1 is 1.5 m away, robot 2 3 m
+  const int n = 300;
+  // read while sending: a socket's receive buffer holds only a few hundred datagrams
+  size_t got[3] = {0, 0, 0};
+  auto drain = [&] {
+    bool any = false;
+    for (int i = 0; i < 3; ++i) {
+      const size_t k = channels[i]->Drain().size();
+      got[i] += k;
+      any = any || k > 0;
+    }
+    return any;
+  };
+  for (int k = 0; k < n; ++k) {
+    channels[0]->Broadcast(0, {{2.0, 2.0, 0.0, 0.1 * k}});
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    drain();
+  }
+  for (int quiet = 0; quiet < 5;) {  // until half a second passes without a datagram
+    channels[1]->Wait(0.1);
+    quiet = drain() ? 0 : quiet + 1;
+  }
+  EXPECT_EQ(got[0], size_t(n)) << "the sender hears itself on its own port";
+  EXPECT_EQ(got[2], 0u) << "out of range";
+  const double mean = n * 0.7, sd = std::sqrt(n * 0.3 * 0.7);
+  EXPECT_NEAR(double(got[1]), mean, 4.5 * sd);
 }
 
 }  // namespace

@@ -104,6 +104,7 @@ void Server::Impl::Handle(Session& s, protocol::Report& r) {
 void Server::Impl::Handle(Session& s, protocol::Bye&) { s.SayBye(); }
 
 void Server::Impl::OnClosed(Session& s) {
+  if (realtime_radio) realtime_radio->Close(s.id());
   for (int robot : registry.Release(s.id(), s.robots())) {
     if (ended) continue;
     if (opt.mode == Mode::kLockstep && started) {

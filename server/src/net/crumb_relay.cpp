@@ -31,12 +31,12 @@ void CrumbRelay::Forget(const protocol::DatagramId& id) {
   store_.erase(it);
 }
 
-void CrumbRelay::Hear(std::string_view payload) {
+std::optional<protocol::DatagramId> CrumbRelay::Hear(std::string_view payload) {
   // only joined clients hold the key: anything else on the port is dropped unread
   const auto signed_text = protocol::VerifyDatagram(payload, crumb_key_);
   if (!signed_text) {
     ++stats_.unauthenticated;
-    return;
+    return std::nullopt;
   }
   auto decoded = protocol::DecodeDatagram(*signed_text);
   if (!decoded) {
@@ -45,8 +45,13 @@ void CrumbRelay::Hear(std::string_view payload) {
     ++stats_.foreign;
   } else {
     ++stats_.datagrams_heard;
-    Store(std::move(decoded).value());
+    const auto id = protocol::IdOf(decoded.value());
+    if (!store_.count(id)) {
+      Store(std::move(decoded).value());
+      return id;
+    }
   }
+  return std::nullopt;
 }
 
 void CrumbRelay::Announce(int robot, std::vector<protocol::CrumbDatagram> copies) {

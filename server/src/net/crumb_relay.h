@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <list>
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -45,8 +46,9 @@ class CrumbRelay {
   /// Forgets the datagrams whose crumbs, and arrival, are more than lifetime_s older than now_s.
   void Expire(double now_s, double lifetime_s);
 
-  /// Takes one UDP payload: stored if it is a well-formed datagram of this run signed with the crumb key, else counted.
-  void Hear(std::string_view payload);
+  /// Takes one UDP payload: stored if it is a well-formed datagram of this run signed with the crumb key, else
+  /// counted. Returns the datagram's id when it was new.
+  std::optional<protocol::DatagramId> Hear(std::string_view payload);
 
   /// Takes the copies a lockstep demand of robot announces: each becomes due next tick unless it names
   /// another run or sender or was announced before; it replaces a different copy heard by UDP.

@@ -53,7 +53,8 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
       relay(opt.run_id, opt.max_stored_datagrams),
       radio(world.def().radio, opt.seed, world.robot_count()) {
   if (radio.on() && opt.mode == Mode::kRealtime)
-    throw std::invalid_argument("the radio model (world file 'radio') needs --mode lockstep (README)");
+    realtime_radio = std::make_unique<RealtimeRadio>(
+        io, opt.crumb_address, [this](int session, std::string_view payload) { RelayHeard(session, payload); });
   // TCP on the given host (loopback by default)
   const tcp::endpoint endpoint(asio::ip::make_address(opt.host), opt.port);
   acceptor.open(endpoint.protocol());
@@ -139,6 +140,7 @@ void Server::Impl::StepAndPublish() {
   const auto work_start = Clock::now();
   world.Step();
   if (radio.on()) radio.Deliver(world.tick());
+  if (realtime_radio) realtime_radio->Flush(world.tick());
   // a datagram announced this tick stays fetchable for a while even with a very short crumb lifetime
   // (and the radio's latency)
   relay.Expire(world.time_s(),
@@ -206,6 +208,7 @@ void Server::Impl::End(const std::string& reason) {
   boost::system::error_code ec;
   acceptor.close(ec);
   crumb_socket.close(ec);
+  if (realtime_radio) realtime_radio->CloseAll();
   spdlog::info("run {} ends at tick {} ({:.1f} s simulated): {}", opt.run_id, world.tick(), world.time_s(), reason);
   const std::string line = protocol::Encode(protocol::ServerMessage(protocol::End{reason, world.tick()}));
   for (auto& [id, session] : registry.sessions()) {
@@ -270,7 +273,7 @@ void Server::Impl::Accept() {
                            2.0 * opt.rate_per_robot_hz, opt.join_timeout_s};
       auto session = std::make_shared<Session>(std::move(socket), *this, registry.NextId(), limits);
       if (registry.Add(session, opt.max_unjoined_per_address, kEvictableAfter))
-        session->Start(HelloLine());
+        session->Start(HelloLine(realtime_radio ? realtime_radio->Open(session->id()) : crumb_port));
       else
         session->Refuse(ErrorCode::kServerFull, "at most " + std::to_string(opt.max_connections) + " connections");
     }
@@ -278,7 +281,7 @@ void Server::Impl::Accept() {
   });
 }
 
-std::string Server::Impl::HelloLine() const {
+std::string Server::Impl::HelloLine(uint16_t port) const {
   protocol::Hello h;
   h.server = "arena-server 0.1.0";
   h.capabilities = {"lockstep", "realtime", "crumbs", "laser", "multi_robot"};
@@ -286,7 +289,7 @@ std::string Server::Impl::HelloLine() const {
   h.tick_s = world.def().physics.tick_s;
   h.robots = world.robot_count();
   h.free_robots = registry.FreeRobots(world, kMaxFreeListed);
-  h.crumb_port = crumb_port;
+  h.crumb_port = port;
   h.crumb_address = opt.crumb_address;
   h.run = opt.run_id;
   return protocol::Encode(protocol::ServerMessage(h));
@@ -298,6 +301,22 @@ void Server::Impl::ReceiveCrumb() {
     if (!ec) relay.Hear(std::string_view(udp_buffer.data(), n));
     ReceiveCrumb();
   });
+}
+
+void Server::Impl::RelayHeard(int session, std::string_view payload) {
+  // realtime radio: a new datagram from one connection goes on to each connection with a robot that
+  // hears it, after the latency; the sender's own connection heard it on its own port already
+  if (ended) return;
+  const auto id = relay.Hear(payload);
+  if (!id || id->sender < 0 || id->sender >= world.robot_count()) return;
+  const Vec2 from = world.robot(id->sender).position_m;
+  for (auto& [other, s] : registry.sessions()) {
+    if (other == session || !s->joined() || s->closed()) continue;
+    bool hears = false;
+    for (int robot : s->robots()) hears = radio.Hears(*id, robot, from, world.robot(robot).position_m) || hears;
+    if (hears) realtime_radio->Forward(other, payload, world.tick() + world.def().radio.latency_ticks);
+  }
+  realtime_radio->Flush(world.tick());
 }
 
 Server::Server(WorldDef world, ServerOptions options, ServerHooks hooks)

@@ -19,6 +19,7 @@
 #include "crumb_relay.h"
 #include "lockstep_barrier.h"
 #include "radio_model.h"
+#include "realtime_radio.h"
 #include "session.h"
 #include "tick_clock.h"
 
@@ -45,8 +46,9 @@ struct Server::Impl : SessionHost {
   void End(const std::string& reason);
   void WriteOutputs();
   void Accept();
-  std::string HelloLine() const;
+  std::string HelloLine(uint16_t crumb_port) const;
   void ReceiveCrumb();
+  void RelayHeard(int session, std::string_view payload);
 
   // client messages (client_messages.cpp)
   void OnMessage(Session& session, protocol::ClientMessage message) override;
@@ -79,6 +81,7 @@ struct Server::Impl : SessionHost {
   ConnectionRegistry registry;
   CrumbRelay relay;
   RadioModel radio;
+  std::unique_ptr<RealtimeRadio> realtime_radio;  // realtime with the radio model: a crumb port per connection
   bool started = false, ended = false;
   std::string end_reason;
   Clock::time_point run_start, wall_end;
