@@ -124,10 +124,10 @@ TEST(Codec, EncodesJoinExactly) {
   Join join;
   join.name = "ant";
   join.robots = std::vector<int>{3};
-  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.1\",\"name\":\"ant\",\"robots\":[3]}\n");
+  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.2\",\"name\":\"ant\",\"robots\":[3]}\n");
   join.robots.reset();
   join.count = 2;
-  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.1\",\"name\":\"ant\",\"count\":2}\n");
+  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.2\",\"name\":\"ant\",\"count\":2}\n");
 }
 
 TEST(Codec, EncodesSensorExactly) {
