@@ -50,7 +50,11 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
       clock(io),
       barrier(io),
       registry(world.robot_count(), opt.max_connections),
-      relay(opt.run_id, opt.max_stored_datagrams) {
+      relay(opt.run_id, opt.max_stored_datagrams),
+      radio(world.def().radio, opt.seed, world.robot_count()) {
+  if (radio.on() && opt.mode == Mode::kRealtime)
+    realtime_radio = std::make_unique<RealtimeRadio>(
+        io, opt.crumb_address, [this](int session, std::string_view payload) { RelayHeard(session, payload); });
   // TCP on the given host (loopback by default)
   const tcp::endpoint endpoint(asio::ip::make_address(opt.host), opt.port);
   acceptor.open(endpoint.protocol());
@@ -122,6 +126,12 @@ void Server::Impl::AdvanceWhenAnswered() {
 void Server::Impl::Advance() {
   barrier.Close(world);
   relay.AdvanceDue();
+  if (radio.on()) {
+    // sent on this tick, from where the senders are now
+    std::vector<Vec2> positions(world.robot_count());
+    for (int i = 0; i < world.robot_count(); ++i) positions[i] = world.robot(i).position_m;
+    radio.Send(world.tick() + 1, relay.due(), positions);
+  }
   StepAndPublish();
   if (!ended) AwaitDemands();
 }
@@ -129,8 +139,12 @@ void Server::Impl::Advance() {
 void Server::Impl::StepAndPublish() {
   const auto work_start = Clock::now();
   world.Step();
+  if (radio.on()) radio.Deliver(world.tick());
+  if (realtime_radio) realtime_radio->Flush(world.tick());
   // a datagram announced this tick stays fetchable for a while even with a very short crumb lifetime
-  relay.Expire(world.time_s(), std::max(opt.crumb_lifetime_s, 10 * world.def().physics.tick_s));
+  // (and the radio's latency)
+  relay.Expire(world.time_s(),
+               std::max(opt.crumb_lifetime_s, (10 + world.def().radio.latency_ticks) * world.def().physics.tick_s));
   if (hooks.on_tick) hooks.on_tick(world, LiveCrumbs());
   // end conditions
   const auto& task = world.task();
@@ -162,7 +176,7 @@ void Server::Impl::Publish() {
     for (int robot : session->robots()) {
       if (world.robot(robot).broken || registry.owner(robot) != id) continue;
       line.clear();
-      protocol::EncodeSensor(MakeSensor(world, robot, opt.mode, relay.due()), line);
+      protocol::EncodeSensor(MakeSensor(world, robot, opt.mode, DueFor(robot)), line);
       session->Send(line, true);
     }
   }
@@ -194,6 +208,7 @@ void Server::Impl::End(const std::string& reason) {
   boost::system::error_code ec;
   acceptor.close(ec);
   crumb_socket.close(ec);
+  if (realtime_radio) realtime_radio->CloseAll();
   spdlog::info("run {} ends at tick {} ({:.1f} s simulated): {}", opt.run_id, world.tick(), world.time_s(), reason);
   const std::string line = protocol::Encode(protocol::ServerMessage(protocol::End{reason, world.tick()}));
   for (auto& [id, session] : registry.sessions()) {
@@ -228,7 +243,13 @@ void Server::Impl::WriteOutputs() {
                          registry.refused(),
                          clock.lateness_ms(),
                          clock.work_ms()};
-    WriteJsonFile(opt.metrics_path, MetricsJson(run), 2, "metrics");
+    nlohmann::json metrics = MetricsJson(run);
+    if (radio.on()) {
+      const RadioStats& r = radio.stats();
+      metrics["radio"] = {
+          {"offered", r.offered}, {"out_of_range", r.out_of_range}, {"lost", r.lost}, {"delivered", r.delivered}};
+    }
+    WriteJsonFile(opt.metrics_path, metrics, 2, "metrics");
   }
   if (!opt.crumbs_path.empty()) WriteJsonFile(opt.crumbs_path, CrumbsJson(LiveCrumbs()), -1, "crumbs");
 }
@@ -252,7 +273,7 @@ void Server::Impl::Accept() {
                            2.0 * opt.rate_per_robot_hz, opt.join_timeout_s};
       auto session = std::make_shared<Session>(std::move(socket), *this, registry.NextId(), limits);
       if (registry.Add(session, opt.max_unjoined_per_address, kEvictableAfter))
-        session->Start(HelloLine());
+        session->Start(HelloLine(realtime_radio ? realtime_radio->Open(session->id()) : crumb_port));
       else
         session->Refuse(ErrorCode::kServerFull, "at most " + std::to_string(opt.max_connections) + " connections");
     }
@@ -260,7 +281,7 @@ void Server::Impl::Accept() {
   });
 }
 
-std::string Server::Impl::HelloLine() const {
+std::string Server::Impl::HelloLine(uint16_t port) const {
   protocol::Hello h;
   h.server = "arena-server 0.1.0";
   h.capabilities = {"lockstep", "realtime", "crumbs", "laser", "multi_robot"};
@@ -268,7 +289,7 @@ std::string Server::Impl::HelloLine() const {
   h.tick_s = world.def().physics.tick_s;
   h.robots = world.robot_count();
   h.free_robots = registry.FreeRobots(world, kMaxFreeListed);
-  h.crumb_port = crumb_port;
+  h.crumb_port = port;
   h.crumb_address = opt.crumb_address;
   h.run = opt.run_id;
   return protocol::Encode(protocol::ServerMessage(h));
@@ -280,6 +301,22 @@ void Server::Impl::ReceiveCrumb() {
     if (!ec) relay.Hear(std::string_view(udp_buffer.data(), n));
     ReceiveCrumb();
   });
+}
+
+void Server::Impl::RelayHeard(int session, std::string_view payload) {
+  // realtime radio: a new datagram from one connection goes on to each connection with a robot that
+  // hears it, after the latency; the sender's own connection heard it on its own port already
+  if (ended) return;
+  const auto id = relay.Hear(payload);
+  if (!id || id->sender < 0 || id->sender >= world.robot_count()) return;
+  const Vec2 from = world.robot(id->sender).position_m;
+  for (auto& [other, s] : registry.sessions()) {
+    if (other == session || !s->joined() || s->closed()) continue;
+    bool hears = false;
+    for (int robot : s->robots()) hears = radio.Hears(*id, robot, from, world.robot(robot).position_m) || hears;
+    if (hears) realtime_radio->Forward(other, payload, world.tick() + world.def().radio.latency_ticks);
+  }
+  realtime_radio->Flush(world.tick());
 }
 
 Server::Server(WorldDef world, ServerOptions options, ServerHooks hooks)

@@ -18,6 +18,8 @@
 #include "connection_registry.h"
 #include "crumb_relay.h"
 #include "lockstep_barrier.h"
+#include "radio_model.h"
+#include "realtime_radio.h"
 #include "session.h"
 #include "tick_clock.h"
 
@@ -44,8 +46,9 @@ struct Server::Impl : SessionHost {
   void End(const std::string& reason);
   void WriteOutputs();
   void Accept();
-  std::string HelloLine() const;
+  std::string HelloLine(uint16_t crumb_port) const;
   void ReceiveCrumb();
+  void RelayHeard(int session, std::string_view payload);
 
   // client messages (client_messages.cpp)
   void OnMessage(Session& session, protocol::ClientMessage message) override;
@@ -57,6 +60,9 @@ struct Server::Impl : SessionHost {
   void Handle(Session& s, protocol::Report& r);
   void Handle(Session& s, protocol::Bye&);
   bool CheckOwner(Session& s, int robot);
+  // the datagrams robot applies this tick: all announced ones, or with the radio model those that reach it
+  std::span<const protocol::DatagramId> DueFor(int robot) const { return radio.on() ? radio.due(robot) : relay.due(); }
+  void RefuseFailed(Session& s, int robot);
 
   static constexpr size_t kMaxFreeListed = 1000;
   static constexpr std::chrono::milliseconds kAcceptBackoff{100};  // wait when out of descriptors
@@ -74,6 +80,8 @@ struct Server::Impl : SessionHost {
   LockstepBarrier barrier;
   ConnectionRegistry registry;
   CrumbRelay relay;
+  RadioModel radio;
+  std::unique_ptr<RealtimeRadio> realtime_radio;  // realtime with the radio model: a crumb port per connection
   bool started = false, ended = false;
   std::string end_reason;
   Clock::time_point run_start, wall_end;
