@@ -39,7 +39,10 @@ def test_forged_datagrams_do_not_change_a_lockstep_run(server_bin, cpp_controlle
     forged = run(controller, tmp_path / "forged.json", forge=True)
     assert clean["deliveries"] > 0 and clean["broken_robots"] == 0
     assert forged["crumb_channel"]["unauthenticated_dropped"] > 0, "the forger's datagrams reached the server"
-    assert forged["crumb_channel"]["datagrams_heard"] == clean["crumb_channel"]["datagrams_heard"]
+    # heard counts what UDP delivered (PROTOCOL.md section 8), which a flood may thin: none of it is forged
+    sent = sum(int(r["report"]["datagrams_sent"]) for r in clean["per_robot"])
+    assert clean["crumb_channel"]["datagrams_heard"] == sent
+    assert 0 < forged["crumb_channel"]["datagrams_heard"] <= sent
     assert forged["state_hash"] == clean["state_hash"]
     assert forged["deliveries"] == clean["deliveries"]
     # a flooded socket may lose real datagrams too, which the controller then fetches: only that count may differ
