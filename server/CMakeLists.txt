@@ -10,6 +10,7 @@ add_library(arena_core
   src/core/world_file.cpp
   src/core/ranger.cpp
   src/core/world.cpp
+  src/core/worker_pool.cpp
   src/core/sensors/registry.cpp
   src/core/sensors/position.cpp
   src/core/sensors/compass.cpp
@@ -22,7 +23,8 @@ add_library(arena_core
   src/core/scenes.cpp)
 add_library(arena::core ALIAS arena_core)
 target_include_directories(arena_core PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
-target_link_libraries(arena_core PUBLIC Eigen3::Eigen arena::protocol PRIVATE box2d::box2d yaml-cpp ${STB_LIBRARY})
+target_link_libraries(arena_core PUBLIC Eigen3::Eigen arena::protocol PRIVATE box2d::box2d yaml-cpp ${STB_LIBRARY}
+                      Threads::Threads)
 
 # arena::render: pictures and videos of a world, the only OpenCV user
 if(ARENA_WITH_RENDER)

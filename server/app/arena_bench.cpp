@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
   double resolution = 0.1001, min_wall_s = 2.0;
   std::vector<int> robots = {20, 100, 1000, 10000};
   std::vector<std::string> scenarios = {"paper", "table1"};
-  int substeps = arena::PhysicsDef{}.substeps;
+  int substeps = arena::PhysicsDef{}.substeps, threads = arena::PhysicsDef{}.threads;
   bool accuracy = false, console = false;
   app.add_option("--map", map_path, "base bitmap (black = occupied)")->check(CLI::ExistingFile);
   app.add_option("--resolution", resolution, "metres per pixel of the base bitmap");
@@ -125,6 +125,7 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::IsMember({"paper", "table1", "physics"}));
   app.add_option("--substeps", substeps, "physics substeps per tick (0: auto)");
+  app.add_option("--threads", threads, "sensing threads (0: one per core)");
   app.add_option("--min-seconds", min_wall_s, "minimum wall time per case");
   app.add_flag("--accuracy", accuracy, "print accuracy versus substeps instead");
   app.add_flag("--console", console, "Google Benchmark's console table instead of CSV rows");
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
       for (int n : robots) {
         arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
         def.physics.substeps = substeps;
+        def.physics.threads = threads;
         def.robots.sensors.Set(arena::SensorId::kLaser, scenario == "table1");
         if (scenario == "physics") def.robots.sensors = arena::SensorSet();
         benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)

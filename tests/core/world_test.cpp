@@ -314,5 +314,65 @@ TEST(World, BoxProfileClockIsNotRead) {
   EXPECT_EQ(physics.GetProfile().collide, 0.0f);
 }
 
+// sensing on several threads reads exactly what one thread reads: same hash, same readings
+TEST(World, SensingThreadsGiveTheSameReadingsAsOne) {
+  // a 60 m x 30 m hall with pillars, robots starting all over it
+  std::string text = "map:\n  ascii: |\n";
+  for (int y = 0; y < 30; ++y) {
+    std::string row(60, '.');
+    for (int x = 0; x < 60; ++x)
+      if (x == 0 || y == 0 || x == 59 || y == 29 || (x % 10 == 5 && y % 8 == 4)) row[x] = '#';
+    text += "    " + row + "\n";
+  }
+  text += R"(  resolution_m: 1.0
+zones:
+  - {name: home, min_m: [1, 1], max_m: [59, 29]}
+  - {name: goal, min_m: [50, 1], max_m: [59, 29]}
+robots:
+  count: 150
+)";
+  WorldDef def = ParseWorld(text, ".");
+  def.noise.position_variance_m2 = 0.5;
+  def.noise.compass_stddev_rad = 0.1;
+  def.robots.sensors.Set(SensorId::kLaser, true);
+  auto run = [&](int threads) {
+    def.physics.threads = threads;
+    World world(def, 3);
+    EXPECT_EQ(world.threads(), threads);
+    for (int t = 0; t < 40; ++t) {
+      for (int i = 0; i < world.robot_count(); ++i) {
+        const SensorReading& s = world.reading(i);
+        const bool blocked = s.sonar_m[3] < 1.0;
+        world.SetDemand(i, blocked ? 0.0 : 1.2, blocked ? 1.5 : 0.3 * std::sin(s.position_m.x()));
+      }
+      world.Step();
+    }
+    std::vector<SensorReading> readings;
+    for (int i = 0; i < world.robot_count(); ++i) readings.push_back(world.reading(i));
+    return std::pair{world.StateHash(), readings};
+  };
+  const auto [hash1, readings1] = run(1);
+  for (int threads : {2, 3}) {
+    const auto [hash, readings] = run(threads);
+    EXPECT_EQ(hash, hash1) << threads << " threads";
+    for (size_t i = 0; i < readings.size(); ++i) {
+      EXPECT_EQ(readings[i].sonar_m, readings1[i].sonar_m) << i;
+      EXPECT_EQ(readings[i].laser_m, readings1[i].laser_m) << i;
+      EXPECT_EQ(readings[i].heading_rad, readings1[i].heading_rad) << i;
+      EXPECT_EQ(readings[i].position_m, readings1[i].position_m) << i;
+    }
+  }
+}
+
+TEST(World, AutomaticThreadsLeaveSmallWorldsOnOneThread) {
+  PhysicsDef auto_threads;
+  EXPECT_EQ(EffectiveThreads(auto_threads, 20), 1);
+  EXPECT_GE(EffectiveThreads(auto_threads, 10000), 1);
+  EXPECT_LE(EffectiveThreads(auto_threads, 10000), PhysicsDef::kMaxThreads);
+  auto_threads.threads = 4;
+  EXPECT_EQ(EffectiveThreads(auto_threads, 20), 4);
+  EXPECT_EQ(EffectiveThreads(auto_threads, 2), 2);
+}
+
 }  // namespace
 }  // namespace arena

@@ -13,6 +13,7 @@
 #include "arena/core/error.h"
 #include "arena/core/ranger.h"
 #include "arena/core/sensor_unit.h"
+#include "arena/core/worker_pool.h"
 
 namespace arena {
 
@@ -76,6 +77,8 @@ World::World(WorldDef def, uint64_t seed) : def_(std::move(def)) {
   // stream 0 places the robots; stream i + 1 is robot i's noise
   Rng placement(seed, 0);
   for (int i = 0; i < def_.robots.count; ++i) noise_rng_.emplace_back(seed, uint64_t(i) + 1);
+  nearby_.resize(EffectiveThreads(def_.physics, def_.robots.count));
+  if (nearby_.size() > 1) pool_ = std::make_unique<WorkerPool>(int(nearby_.size()));
   PlaceRobots(placement);
   BuildPhysics();
   UpdateSensors();
@@ -296,20 +299,31 @@ void World::UpdateSensors() {
     r.reading.tick = tick_;
     r.reading.time_s = time_s();
   }
-  const SensorContext ctx{.def = def_,
-                          .ranger = *ranger_,
-                          .robots = robots_,
-                          .order = visit_order_,
-                          .squares = targets_,
-                          .noise = noise_rng_,
-                          .nearby = nearby_,
-                          .home_zone = home_,
-                          .goal_zone = goal_,
-                          .position_sigma_m = std::sqrt(def_.noise.position_variance_m2)};
-  // unit by unit: each robot still draws its noise in unit order, from its own generator
+  // each thread reads one contiguous run of the visiting order, unit by unit: a robot's
+  // units still read (and draw its noise) in registry order, so any split gives the same readings
+  auto read_part = [&](int part) {
+    const size_t parts = nearby_.size(), n = visit_order_.size();
+    const std::span<const int> order =
+        std::span<const int>(visit_order_).subspan(n * part / parts, n * (part + 1) / parts - n * part / parts);
+    const SensorContext ctx{.def = def_,
+                            .ranger = *ranger_,
+                            .robots = robots_,
+                            .order = order,
+                            .squares = targets_,
+                            .noise = noise_rng_,
+                            .nearby = nearby_[part],
+                            .home_zone = home_,
+                            .goal_zone = goal_,
+                            .position_sigma_m = std::sqrt(def_.noise.position_variance_m2)};
+    for (const SensorUnit* unit : carried_)
+      if (tick_ % unit->period_ticks == 0) unit->update(ctx);
+  };
+  if (pool_)
+    pool_->Run(read_part);
+  else
+    read_part(0);
   for (const SensorUnit* unit : carried_) {
     const bool due = tick_ % unit->period_ticks == 0;
-    if (due) unit->update(ctx);
     if (unit->fresh)
       for (RobotState& r : robots_) r.reading.*unit->fresh = due;
   }

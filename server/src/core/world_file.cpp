@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "arena/core/error.h"
 #include "arena/core/sensor_unit.h"
@@ -16,6 +17,13 @@ namespace arena {
 int EffectiveSubsteps(const PhysicsDef& physics, double max_speed_mps) {
   if (physics.substeps > 0) return physics.substeps;
   return std::max(1, int(std::ceil(max_speed_mps * physics.tick_s / physics.max_step_m - 1e-9)));
+}
+
+int EffectiveThreads(const PhysicsDef& physics, int robots) {
+  // a count the world file asks for is taken as it is (so that tests can split a few robots)
+  if (physics.threads > 0) return std::clamp(physics.threads, 1, std::max(robots, 1));
+  const int cores = std::clamp(int(std::thread::hardware_concurrency()), 1, PhysicsDef::kMaxThreads);
+  return std::clamp(robots / PhysicsDef::kRobotsPerThread, 1, cores);
 }
 
 int WorldDef::ZoneIndex(const std::string& name) const {
@@ -204,8 +212,9 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
     def.noise.drift_m_per_sqrt_m = n.Number("drift_m_per_sqrt_m", 0.0, 0.0, 100.0);
   }
   if (top.Has("physics")) {
-    const Section p(top.Node("physics"), "physics", source,
-                    {"tick_s", "substeps", "max_step_m", "velocity_iterations", "position_iterations", "friction"});
+    const Section p(
+        top.Node("physics"), "physics", source,
+        {"tick_s", "substeps", "max_step_m", "velocity_iterations", "position_iterations", "friction", "threads"});
     PhysicsDef& pd = def.physics;
     pd.tick_s = p.Number("tick_s", pd.tick_s, 1e-3, 10.0);
     pd.substeps = int(p.Number("substeps", pd.substeps, 0, 1000));
@@ -213,6 +222,7 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
     pd.velocity_iterations = int(p.Number("velocity_iterations", pd.velocity_iterations, 1, 100));
     pd.position_iterations = int(p.Number("position_iterations", pd.position_iterations, 0, 100));
     pd.friction = p.Number("friction", pd.friction, 0.0, 10.0);
+    pd.threads = int(p.Number("threads", pd.threads, 0, 256));
   }
   ValidateWorld(def);
   return def;

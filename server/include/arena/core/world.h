@@ -20,6 +20,7 @@ class b2ContactListener;
 namespace arena {
 
 struct SensorUnit;
+class WorkerPool;
 
 /// Per-robot state of the run (what changes each tick).
 struct RobotState {
@@ -76,6 +77,8 @@ class World {
   int robot_count() const { return int(robots_.size()); }
   /// Box2D steps per tick (the world file's count, or the automatic one).
   int substeps() const { return substeps_; }
+  /// Threads reading the sensors (physics.threads resolved for this robot count).
+  int threads() const { return int(nearby_.size()); }
   const RobotState& robot(int i) const { return robots_[i]; }
   const SensorReading& reading(int i) const { return robots_[i].reading; }
   const TaskStats& task() const { return task_; }
@@ -104,7 +107,8 @@ class World {
   std::vector<RobotState> robots_;
   std::vector<Rng> noise_rng_;
   std::vector<RangeTarget> targets_;
-  std::vector<int> nearby_;
+  std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
+  std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
   std::vector<int> visit_order_;
   std::vector<const SensorUnit*> carried_;  // the units of def_.robots.sensors, in registry order
   int home_ = -1, goal_ = -1;

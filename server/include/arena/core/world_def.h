@@ -87,7 +87,15 @@ struct PhysicsDef {
   int velocity_iterations = 4;  ///< Box2D velocity solver iterations per step
   int position_iterations = 2;  ///< Box2D position solver iterations per step
   double friction = 0.8;        ///< robot-wall and robot-robot Coulomb friction
+  /// Threads that read the sensors (ours: the readings are the same for any count); 0 = auto:
+  /// one per hardware thread, at most kMaxThreads, and one per kRobotsPerThread robots.
+  int threads = 0;
+  static constexpr int kMaxThreads = 8;
+  static constexpr int kRobotsPerThread = 64;  // below this a thread's wake-up costs more than it saves
 };
+
+/// The sensing threads a world of `robots` robots uses (resolves "auto").
+int EffectiveThreads(const PhysicsDef& physics, int robots);
 
 /// The substep count a world runs with (resolves "auto").
 int EffectiveSubsteps(const PhysicsDef& physics, double max_speed_mps);
