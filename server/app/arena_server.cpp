@@ -1,6 +1,6 @@
 // arena-server: loads a world and serves robot controllers over TCP (protocol/PROTOCOL.md).
 // The first stdout line says where it listens:
-//   arena-server listening tcp=HOST:PORT udp=PORT run=RUNID
+//   arena-server listening tcp=HOST:PORT udp=PORT run=RUNID [unix=PATH]
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -17,11 +17,16 @@ int main(int argc, char** argv) {
   CLI::App app{"Arena simulation server: robots in a bitmap world, controllers over TCP."};
   std::string world_path, mode = "lockstep", log_level = "info", screenshot, video;
   arena::net::ServerOptions opt;
-  int robots = 0;
+  int robots = 0, threads = -1;
   double noise_variance = -1;
   app.add_option("--world", world_path, "world file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--host", opt.host, "listen address (loopback by default)");
   app.add_option("--port", opt.port, "TCP port; 0 picks a free one");
+  std::string listen;
+  app.add_option("--listen", listen, "unix:PATH: also listen on this Unix-domain socket (PROTOCOL.md, transports)")
+      ->check([](const std::string& v) {
+        return v.rfind("unix:", 0) == 0 && v.size() > 5 ? std::string() : "want unix:PATH, got '" + v + "'";
+      });
   app.add_option("--crumb-port", opt.crumb_port, "UDP crumb channel port; 0 picks a free one");
   app.add_option("--crumb-address", opt.crumb_address, "broadcast address controllers send crumbs to");
   app.add_option("--mode", mode, "realtime or lockstep")->check(CLI::IsMember({"realtime", "lockstep"}));
@@ -41,6 +46,8 @@ int main(int argc, char** argv) {
   app.add_option("--video", video, "write an MJPG video (AVI), one frame per tick");
   app.add_option("--metrics", opt.metrics_path, "write metrics (JSON) at the end");
   app.add_option("--crumbs", opt.crumbs_path, "write the crumbs alive at the end (JSON [[x, y, heading], ...])");
+  app.add_option("--threads", threads, "override physics.threads: sensing threads (0: one per core)")
+      ->check(CLI::Range(0, 256));
   app.add_option("--progress-every", opt.progress_every_s,
                  "print a progress line on stdout every this many simulated s");
   arena::cli::AddStandardOptions(app, "arena-server", log_level);
@@ -48,6 +55,7 @@ int main(int argc, char** argv) {
   arena::cli::StartLogging("arena-server", log_level);
   opt.mode = mode == "realtime" ? arena::protocol::Mode::kRealtime : arena::protocol::Mode::kLockstep;
   opt.world_name = world_path;
+  if (!listen.empty()) opt.unix_path = listen.substr(5);
   try {
     arena::WorldDef def = arena::LoadWorldFile(world_path);
     if (robots > 0) {
@@ -55,6 +63,7 @@ int main(int argc, char** argv) {
       def.robots.poses.clear();
     }
     if (noise_variance >= 0) def.noise.position_variance_m2 = noise_variance;
+    if (threads >= 0) def.physics.threads = threads;
     if (def.robots.count == 0) throw arena::LoadError(world_path, "key 'robots.count': 0 robots, nothing to serve");
     arena::net::ServerHooks hooks;
 #ifdef ARENA_HAVE_RENDER
@@ -75,7 +84,7 @@ int main(int argc, char** argv) {
 #endif
     arena::net::Server server(std::move(def), opt, hooks);
     std::cout << "arena-server listening tcp=" << opt.host << ":" << server.tcp_port() << " udp=" << server.udp_port()
-              << " run=" << server.run_id() << std::endl;
+              << " run=" << server.run_id() << (opt.unix_path.empty() ? "" : " unix=" + opt.unix_path) << std::endl;
     const std::string reason = server.Run();
     spdlog::info("done: {}", reason);
   } catch (const arena::LoadError& e) {

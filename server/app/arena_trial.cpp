@@ -1,6 +1,6 @@
 // arena-trial: one trial of the paper's experiments. Starts arena-server and one controller
-// process per robot, waits for the end (first goal + window, section 5.2.2), and writes
-// DIR/metrics.json and DIR/final.png (crumbs drawn, Figure 3). The world file's robot count,
+// process per robot (or per K robots with --robots-per-process K), waits for the end (first goal + window,
+// section 5.2.2), and writes DIR/metrics.json and DIR/final.png (crumbs drawn, Figure 3). The world file's robot count,
 // start poses and noise hold unless --robots or --noise-variance override them. Exits
 // non-zero on failure, and never leaves a child process behind: every child runs in its own
 // process group, and a watchdog kills the groups when arena-trial dies, even by SIGKILL.
@@ -90,6 +90,9 @@ int main(int argc, char** argv) {
               log_level = "info";
   std::optional<int> robots_option;
   std::optional<double> noise_option;
+  std::optional<int> threads_option;
+  int per_process = 1;
+  std::string transport = "unix";
   uint64_t seed = 1;
   double window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
   double start_timeout = 60.0;
@@ -108,6 +111,17 @@ int main(int argc, char** argv) {
   app.add_option("--noise-variance", noise_option,
                  "localization noise variance, m^2 (paper 6.1; default: the world file's noise)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads_option,
+                 "arena-server's sensing threads (default: the world file's physics.threads)")
+      ->check(CLI::Range(0, 256));
+  app.add_option("--robots-per-process", per_process,
+                 "K: each controller process drives K robots over one connection (and a --custom command with "
+                 "{robots} gets K ids); lockstep runs are the same as with one process per robot")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--transport", transport, "how arena-controller processes connect: unix (a Unix-domain socket) or tcp")
+      ->check(CLI::IsMember({"unix", "tcp"}))
+      ->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->capture_default_str();
   app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
   app.add_option("--time-limit", time_limit, "simulated seconds at most, goal or not")->capture_default_str();
@@ -119,7 +133,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--custom", customs_text,
-                 "\"K:CMD\": K robots run CMD (/bin/sh -c; {server}, {seed}, {robot}, {index} substituted)");
+                 "\"K:CMD\": K robots run CMD (/bin/sh -c; {server} (TCP HOST:PORT), {address} (what arena-controller "
+                 "is given: unix:PATH or HOST:PORT), {seed}, {robot}, {index}, {seed_base} substituted; a CMD with "
+                 "{robots} runs once per --robots-per-process robot ids)");
   app.add_option("--controller-arg", controller_args, "extra argument passed to every arena-controller (repeatable)");
   app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
   app.add_flag("--video", video, "also record DIR/run.avi");
@@ -190,6 +206,10 @@ int main(int argc, char** argv) {
                                           log_level};
   if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
+  // a short path: sun_path holds 107 bytes, an output directory may be longer
+  const fs::path unix_socket = fs::temp_directory_path() / ("arena-trial-" + std::to_string(::getpid()) + ".sock");
+  if (transport == "unix") server_args.insert(server_args.end(), {"--listen", "unix:" + unix_socket.string()});
+  if (threads_option) server_args.insert(server_args.end(), {"--threads", std::to_string(*threads_option)});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
   int failures = 0;
   std::vector<std::string> problems;
@@ -216,39 +236,54 @@ int main(int argc, char** argv) {
       }
     }
     const std::string host_port = std::regex_replace(address, std::regex(R"(.*tcp=(\S+).*)"), "$1");
+    const std::string controller_address = transport == "unix" ? "unix:" + unix_socket.string() : host_port;
 
     std::vector<std::unique_ptr<ChildProcess>> controllers;
     int index = 0;
-    auto launch = [&](std::vector<std::string> args) {
+    // a process for robots index .. index + n - 1, logging to controller-INDEX.log
+    std::vector<std::string> log_paths;
+    auto launch = [&](std::vector<std::string> args, int n) {
       commands.push_back(args);
-      controllers.push_back(
-          std::make_unique<ChildProcess>(args, (logs / ("controller-" + std::to_string(index) + ".log")).string()));
+      log_paths.push_back((logs / ("controller-" + std::to_string(index) + ".log")).string());
+      controllers.push_back(std::make_unique<ChildProcess>(args, log_paths.back()));
       guard.Add(controllers.back()->pid());
-      ++index;
+      index += n;
     };
     // no controllers for a trial interrupted before the server listened: it only writes the metrics
-    for (const auto& custom : customs)
-      for (int k = 0; k < custom.count && !g_signal; ++k) {
+    // robots index .. index + n - 1 as "{robots}" and "--robot" lists
+    auto ids = [](int first, int n, const char* sep) {
+      std::string text;
+      for (int r = first; r < first + n; ++r) text += (r > first ? sep : "") + std::to_string(r);
+      return text;
+    };
+    for (const auto& custom : customs) {
+      const bool packed = custom.command.find("{robots}") != std::string::npos;
+      for (int k = 0; k < custom.count && !g_signal;) {
+        const int n = packed ? std::min(per_process, custom.count - k) : 1;
         const std::string cmd = Substitute(custom.command, {{"server", host_port},
+                                                            {"address", controller_address},
                                                             {"seed", std::to_string(seed * 1000 + index)},
+                                                            {"seed_base", std::to_string(seed * 1000)},
                                                             {"index", std::to_string(index)},
-                                                            {"robot", std::to_string(index)}});
-        launch({"/bin/sh", "-c", "exec " + cmd});
+                                                            {"robot", std::to_string(index)},
+                                                            {"robots", ids(index, n, " ")}});
+        launch({"/bin/sh", "-c", "exec " + cmd}, n);
+        k += n;
       }
+    }
     while (index < robots && !g_signal) {
-      std::vector<std::string> args = {(bin / "arena-controller").string(),
-                                       "--type",
-                                       controller,
-                                       "--server",
-                                       host_port,
-                                       "--robot",
-                                       std::to_string(index),
-                                       "--seed",
-                                       std::to_string(seed * 1000 + index),
-                                       "--name",
-                                       controller};
+      // a packed process seeds each robot as the robot's own process would (--seed-per-robot)
+      const int n = std::min(per_process, robots - index);
+      std::vector<std::string> args = {(bin / "arena-controller").string(), "--type", controller, "--server",
+                                       controller_address};
+      for (int r = index; r < index + n; ++r) args.insert(args.end(), {"--robot", std::to_string(r)});
+      if (n == 1)
+        args.insert(args.end(), {"--seed", std::to_string(seed * 1000 + index)});
+      else
+        args.insert(args.end(), {"--seed", std::to_string(seed * 1000), "--seed-per-robot"});
+      args.insert(args.end(), {"--name", controller});
       args.insert(args.end(), controller_args.begin(), controller_args.end());
-      launch(args);
+      launch(args, n);
     }
 
     // wait for the server to end the run, showing progress
@@ -271,13 +306,15 @@ int main(int argc, char** argv) {
           reported[i] = true;
           ++failures;
           problems.push_back("controller " + std::to_string(i) + " exited with status " + std::to_string(*st) +
-                             " (see " + (logs / ("controller-" + std::to_string(i) + ".log")).string() + ")");
+                             " (see " + log_paths[i] + ")");
           std::cerr << "\narena-trial: " << problems.back() << "; stopping the trial\n";
           server.Signal(SIGTERM);  // a failed controller makes the trial invalid: end it now
         }
     }
     if (!quiet && tty) std::cerr << "\n";
     const int server_status = server.Wait(30.0).value_or(-1);
+    std::error_code ignored;
+    fs::remove(unix_socket, ignored);  // the server removes it, unless it died
     if (server_status != 0) problems.push_back("arena-server exited with status " + std::to_string(server_status));
     // the controllers got "end": give them a moment, then make sure
     for (size_t i = 0; i < controllers.size(); ++i) {

@@ -136,6 +136,38 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   EXPECT_EQ(c.hello().free_robots, std::vector<int>{0});
 }
 
+// --listen unix:PATH: the same protocol on a Unix-domain socket, beside TCP; the listening line
+// names it, and a client given that line connects through it
+TEST_F(ServerTest, AUnixDomainSocketServesBesideTcp) {
+  const fs::path socket = dir_.path() / "arena.sock";
+  auto server = Start(2, {"--time-limit", "2", "--listen", "unix:" + socket.string()});
+  EXPECT_NE(server.listening_line().find(" unix=" + socket.string()), std::string::npos) << server.listening_line();
+  const auto address = client::ParseAddress(server.listening_line());
+  EXPECT_EQ(address.unix_path, socket.string());
+  std::vector<int64_t> ticks(2, 0);
+  auto drive = [&](int robot, client::ConnectOptions options) {
+    client::Client c(options);
+    EXPECT_EQ(c.welcome().robots, std::vector<int>{robot});
+    while (auto s = c.NextSensor(5.0)) {
+      c.SendDemand(robot, s->tick, 0.5, 0.0);
+      ticks[robot] = s->tick;
+    }
+  };
+  client::ConnectOptions over_unix{"", 0, "unix", {0}, 1};
+  over_unix.unix_path = address.unix_path;
+  std::thread a(drive, 0, over_unix);
+  std::thread b(drive, 1, client::ConnectOptions{"127.0.0.1", server.port(), "tcp", {1}, 1});
+  a.join();
+  b.join();
+  ASSERT_EQ(server.Wait(10), 0);
+  EXPECT_EQ(Metrics()["ticks"], 20);
+  EXPECT_EQ(ticks, (std::vector<int64_t>{19, 19})) << "both transports saw every tick";
+  EXPECT_FALSE(fs::exists(socket)) << "the server removes its socket file";
+  // a path that does not fit in sun_path is a clear error, on both sides
+  const std::string long_path = "unix:" + std::string(200, 'x');
+  EXPECT_THROW(client::Client({"", 0, "unix", {}, 1, 1.0, long_path.substr(5)}), client::ClientError);
+}
+
 TEST_F(ServerTest, EveryBadInputGetsItsTypedErrorAndHarmsNobody) {
   auto server = Start(2, {"--wait-for", "2", "--time-limit", "1"});
   RawPeer a(server.port());
@@ -555,7 +587,12 @@ TEST_F(ServerTest, OutOfDescriptorsTheAcceptLoopWaitsAndRecovers) {
   EXPECT_EQ(first, text.rfind("retrying every 100 ms")) << "logged once per episode";
   held.clear();  // descriptors come free: the waiting connections are served
   ASSERT_FALSE(waiting[0]->NextOf("hello", 5.0).is_null());
-  EXPECT_NE(log_text().find("descriptors available again"), std::string::npos);
+  // the log line and the hello race through two different descriptors: wait for the line
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (log_text().find("descriptors available again") == std::string::npos &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_NE(log_text().find("descriptors available again"), std::string::npos) << log_text();
 }
 
 TEST_F(ServerTest, UnjoinedConnectionsCannotLockNewcomersOut) {

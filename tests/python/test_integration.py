@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import socket
 import subprocess
+import threading
 import time
 
 import pytest
@@ -28,6 +29,40 @@ def test_parse_address():
     with pytest.raises(ClientError) as info:
         parse_address("nonsense")
     assert info.value.code is None
+    # a Unix-domain socket: named directly, or preferred when the listening line has one
+    assert parse_address("unix:run/a.sock").unix_path == "run/a.sock"
+    u = parse_address("arena-server listening tcp=127.0.0.1:47000 udp=47001 run=x unix=run/a.sock")
+    assert u.unix_path == "run/a.sock" and str(u) == "unix:run/a.sock"
+
+
+def test_unix_domain_socket_beside_tcp(server_bin, tmp_path):
+    """--listen unix:PATH: one client over the socket, one over TCP, lockstep to the end; a client driving two
+    robots answers both with one write (the server sees both demands of every tick)."""
+    path = tmp_path / "arena.sock"
+    s = R.start_server("--time-limit", "2", "--listen", f"unix:{path}", robots=3, metrics=tmp_path / "m.json")
+    try:
+        a = Client.connect(f"unix:{path}", name="py-unix", robots=[0, 1])
+        b = Client.connect(s.address, name="py-tcp", robots=[2])
+        assert a.welcome.robots == [0, 1] and b.welcome.robots == [2]
+        seen = {0: 0, 1: 0, 2: 0}
+
+        def drive(link):
+            while (sensor := link.next_sensor(5.0)) is not None:
+                seen[sensor.robot] += 1
+                link.send_demand(sensor.robot, sensor.tick, 0.3, 0.0)
+
+        threads = [threading.Thread(target=drive, args=(link,)) for link in (a, b)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert s.wait(10) == 0
+        m = s.metrics()
+        assert m["ticks"] == 20 and m["broken_robots"] == 0, m["per_robot"]
+        assert seen == {0: 20, 1: 20, 2: 20}
+        assert not path.exists()
+    finally:
+        s.stop()
 
 
 def test_handshake_demands_fetch_report_bye(server):
@@ -131,7 +166,7 @@ def test_crumb_channel_shares_the_port(server):
             got += ch.drain()
             assert got == sent
             assert ch.stats.foreign == 1 and ch.stats.malformed == 1 and ch.stats.unauthenticated == 1
-        assert ch1.next_seq == len(sent)
+        assert ch1.next_seq(0) == len(sent) and ch1.next_seq(1) == 0  # seqs count per sender
     finally:
         ch1.close()
         ch2.close()

@@ -9,6 +9,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 
 import arena_run as R
 
@@ -24,7 +26,13 @@ def trial(out, *extra):
     return json.loads((out / "metrics.json").read_text())
 
 
-def test_mixed_language_trial_shares_one_trail(tmp_path):
+@pytest.fixture(scope="module")
+def cpp_only(tmp_path_factory):
+    """The all-C++ trial of the same seed, one process per robot."""
+    return trial(tmp_path_factory.mktemp("cpp"))
+
+
+def test_mixed_language_trial_shares_one_trail(tmp_path, cpp_only):
     mixed = trial(tmp_path / "mixed", "--custom", f"5:{PY_ANT}")
     assert (tmp_path / "mixed" / "final.png").exists()
     assert mixed["controller_failures"] == 0 and mixed["broken_robots"] == 0 and not mixed["problems"]
@@ -44,6 +52,18 @@ def test_mixed_language_trial_shares_one_trail(tmp_path):
     assert mixed["time_to_first_goal_s"] is not None
     assert 1 <= mixed["deliveries"] <= 200
     # and the Python robots are twins of the C++ ones: the same run, bit for bit
-    cpp_only = trial(tmp_path / "cpp")
     assert mixed["state_hash"] == cpp_only["state_hash"]
     assert mixed["deliveries"] == cpp_only["deliveries"]
+
+
+def test_packed_python_ants_are_the_same_run(tmp_path, cpp_only):
+    """10 Python Ants packed 5 to a process over the Unix-domain socket: the run of one C++ process per robot."""
+    packed_ant = (f"{sys.executable} -m arena_client.controllers --type ant --server {{address}} --robot {{robots}} "
+                  "--seed {seed_base} --seed-per-robot --name py-ant")
+    packed = trial(tmp_path / "packed", "--robots-per-process", "5", "--custom", f"10:{packed_ant}")
+    assert len(packed["commands"]) == 2
+    assert "unix:" in " ".join(packed["commands"][0])
+    assert packed["controller_failures"] == 0 and not packed["problems"]
+    assert packed["crumbs_received"] > 0
+    for key in ("state_hash", "deliveries", "time_to_first_goal_s", "crumbs_received"):
+        assert packed[key] == cpp_only[key], key

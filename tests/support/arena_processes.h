@@ -84,8 +84,11 @@ class ServerProcess {
     port_ = uint16_t(std::stoi(m[2]));
     udp_ = uint16_t(std::stoi(m[3]));
     run_ = m[4];
+    line_ = line;
   }
   uint16_t port() const { return port_; }
+  /// The server's first stdout line ("arena-server listening tcp=... [unix=PATH]").
+  const std::string& listening_line() const { return line_; }
   uint16_t udp() const { return udp_; }
   const std::string& run() const { return run_; }
   std::string address() const { return host_ + ":" + std::to_string(port_); }
@@ -97,7 +100,7 @@ class ServerProcess {
   std::unique_ptr<launch::ChildProcess> process_;
   std::string host_;
   uint16_t port_ = 0, udp_ = 0;
-  std::string run_;
+  std::string run_, line_;
 };
 
 inline nlohmann::json ReadJson(const fs::path& path) {

@@ -21,10 +21,13 @@ int main(int argc, char** argv) {
   int count = 1, report_every = 10;
   controllers::ControllerParams p;
   app.add_option("--type", type, "random, directed or ant")->check(CLI::IsMember({"random", "directed", "ant"}));
-  app.add_option("--server", server, "HOST:PORT of arena-server (or its 'listening' line)")->required();
+  app.add_option("--server", server, "HOST:PORT or unix:PATH of arena-server (or its 'listening' line)")->required();
   app.add_option("--robot", robots, "robot ids to drive (default: the next free one)");
   app.add_option("--count", count, "how many free robots to drive when --robot is not given");
   app.add_option("--seed", seed, "seed of the controller's random choices");
+  bool seed_per_robot = false;
+  app.add_flag("--seed-per-robot", seed_per_robot,
+               "robot ID's choices are seeded as if it ran alone with --seed SEED+ID (packed trials)");
   app.add_option("--name", name, "name shown in the server's metrics (default: the type)");
   app.add_option("--report-every", report_every, "ticks between statistics reports to the server");
   auto& m = p.motion;
@@ -69,6 +72,7 @@ int main(int argc, char** argv) {
   try {
     const auto address = client::ParseAddress(server);
     client::ConnectOptions options{address.host, address.port, name.empty() ? type : name, robots, count};
+    options.unix_path = address.unix_path;
     client::Client link(options);
     client::CrumbChannel channel(uint16_t(link.hello().crumb_port), link.hello().crumb_address, link.hello().run,
                                  link.welcome().crumb_key);
@@ -76,7 +80,8 @@ int main(int argc, char** argv) {
     const auto kind = controllers::ParseKind(type);
     std::map<int, std::unique_ptr<controllers::Controller>> brains;
     for (int id : link.welcome().robots)
-      brains[id] = std::make_unique<controllers::Controller>(kind, p, seed * 1000003ull + uint64_t(id));
+      brains[id] = std::make_unique<controllers::Controller>(
+          kind, p, (seed + (seed_per_robot ? uint64_t(id) : 0)) * 1000003ull + uint64_t(id));
 
     while (!g_stop) {
       auto sensor = link.NextSensor(1.0);

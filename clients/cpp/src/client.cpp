@@ -6,6 +6,7 @@
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,37 +21,67 @@ using Clock = std::chrono::steady_clock;
 
 ServerAddress ParseAddress(const std::string& text) {
   static const std::regex kTcp(R"(tcp=([^ :]+):(\d+))"), kPlain(R"(^([^ :]+):(\d+)$)");
+  static const std::regex kUnixField(R"((?:^| )unix=(\S+))"), kUnix(R"(^unix:(.+)$)");
   std::smatch m;
+  if (std::regex_search(text, m, kUnixField) || std::regex_match(text, m, kUnix)) return {"", 0, m[1].str()};
   if (std::regex_search(text, m, kTcp) || std::regex_match(text, m, kPlain))
     return {m[1].str(), uint16_t(std::stoi(m[2].str()))};
   throw ClientError(std::nullopt, "not a server address (HOST:PORT): '" + text + "'");
 }
 
-Client::Client(const ConnectOptions& options) {
-  // connect
+namespace {
+
+int ConnectTcp(const std::string& host, uint16_t port) {
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
   addrinfo* found = nullptr;
-  if (int rc = getaddrinfo(options.host.c_str(), std::to_string(options.port).c_str(), &hints, &found); rc != 0)
-    throw ClientError(std::nullopt, "cannot resolve " + options.host + ": " + gai_strerror(rc));
+  if (int rc = getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found); rc != 0)
+    throw ClientError(std::nullopt, "cannot resolve " + host + ": " + gai_strerror(rc));
   std::string last_error = "no address";
-  for (addrinfo* a = found; a && fd_ < 0; a = a->ai_next) {
+  int connected = -1;
+  for (addrinfo* a = found; a && connected < 0; a = a->ai_next) {
     const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
     if (fd < 0) continue;
     if (::connect(fd, a->ai_addr, a->ai_addrlen) == 0) {
-      fd_ = fd;
+      connected = fd;
     } else {
       last_error = std::strerror(errno);
       ::close(fd);
     }
   }
   freeaddrinfo(found);
-  if (fd_ < 0)
-    throw ClientError(std::nullopt,
-                      "cannot connect to " + options.host + ":" + std::to_string(options.port) + ": " + last_error);
+  if (connected < 0)
+    throw ClientError(std::nullopt, "cannot connect to " + host + ":" + std::to_string(port) + ": " + last_error);
   const int one = 1;
-  setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  setsockopt(connected, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  return connected;
+}
+
+int ConnectUnix(const std::string& path) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (path.size() >= sizeof addr.sun_path)
+    throw ClientError(std::nullopt, "unix socket path longer than " + std::to_string(sizeof addr.sun_path - 1) +
+                                        " bytes: '" + path + "'");
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw ClientError(std::nullopt, std::string("unix socket: ") + std::strerror(errno));
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    throw ClientError(std::nullopt, "cannot connect to unix:" + path + ": " + why);
+  }
+  return fd;
+}
+
+}  // namespace
+
+Client::Client(const ConnectOptions& options) {
+  if (!options.unix_path.empty())
+    fd_ = ConnectUnix(options.unix_path);
+  else
+    fd_ = ConnectTcp(options.host, options.port);
 
   // the handshake: hello, join, welcome
   auto first = ReadMessage(options.timeout_s);
@@ -79,19 +110,38 @@ Client::Client(const ConnectOptions& options) {
 }
 
 Client::~Client() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ >= 0) {
+    try {
+      Flush();
+    } catch (const ClientError&) {
+    }
+    ::close(fd_);
+  }
 }
 
 void Client::SendRaw(const std::string& line) {
+  Queue(line);
+  Flush();
+}
+
+void Client::Queue(const std::string& line) { unsent_ += line; }
+
+void Client::Flush() {
   size_t sent = 0;
-  while (sent < line.size()) {
-    const ssize_t n = ::send(fd_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
+  while (sent < unsent_.size()) {
+    const ssize_t n = ::send(fd_, unsent_.data() + sent, unsent_.size() - sent, MSG_NOSIGNAL);
     if (n < 0) {
       if (errno == EINTR) continue;
+      unsent_.clear();
       throw ClientError(std::nullopt, std::string("send: ") + std::strerror(errno));
     }
     sent += size_t(n);
   }
+  unsent_.clear();
+}
+
+void Client::FlushUnlessMoreToRead() {
+  if (backlog_.empty() && framer_.pending() == 0) Flush();
 }
 
 std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
@@ -111,6 +161,7 @@ std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
       return std::move(decoded).value();
     }
     if (fd_ < 0) return std::nullopt;
+    if (!unsent_.empty()) Flush();  // never wait for the server with an answer unsent
     int wait_ms = -1;
     if (timeout_s >= 0) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
@@ -164,11 +215,13 @@ void Client::SendDemand(int robot, int64_t tick, double speed_mps, double turn_r
   if (lockstep() && !crumbs.empty()) d.crumbs = crumbs;
   out_.clear();
   protocol::EncodeTo(protocol::ClientMessage(std::move(d)), out_);
-  SendRaw(out_);
+  Queue(out_);
+  FlushUnlessMoreToRead();
 }
 
 void Client::SendReport(int robot, const std::map<std::string, double>& values) {
-  SendRaw(protocol::Encode(protocol::ClientMessage(protocol::Report{robot, values})));
+  // written with the robot's demand, which follows it
+  Queue(protocol::Encode(protocol::ClientMessage(protocol::Report{robot, values})));
 }
 
 std::vector<protocol::CrumbDatagram> Client::Fetch(const std::vector<protocol::DatagramId>& ids, double timeout_s) {

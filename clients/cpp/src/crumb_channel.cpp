@@ -38,8 +38,9 @@ CrumbChannel::~CrumbChannel() {
 }
 
 std::vector<protocol::CrumbDatagram> CrumbChannel::Broadcast(int sender, const std::vector<protocol::Crumb>& crumbs) {
-  auto datagrams = protocol::ChunkCrumbs(run_, sender, next_seq_, crumbs, protocol::kMaxUnsignedDatagramBytes);
-  next_seq_ += uint32_t(datagrams.size());
+  uint32_t& next_seq = next_seq_[sender];
+  auto datagrams = protocol::ChunkCrumbs(run_, sender, next_seq, crumbs, protocol::kMaxUnsignedDatagramBytes);
+  next_seq += uint32_t(datagrams.size());
   sockaddr_in to{};
   to.sin_family = AF_INET;
   to.sin_port = htons(port_);

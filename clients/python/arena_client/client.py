@@ -29,6 +29,8 @@ from .messages import (Bye, CrumbDatagram, DatagramId, Datagrams, Demand, End, E
 
 _TCP = re.compile(r"tcp=([^ :]+):(\d+)")
 _PLAIN = re.compile(r"^([^ :]+):(\d+)$")
+_UNIX_FIELD = re.compile(r"(?:^| )unix=(\S+)")
+_UNIX = re.compile(r"^unix:(.+)$")
 
 
 @dataclass
@@ -37,13 +39,19 @@ class ServerAddress:
 
     host: str
     port: int
+    unix_path: str = ""
+    """Non-empty: a Unix-domain socket (PROTOCOL.md, transports)."""
 
     def __str__(self) -> str:
-        return f"{self.host}:{self.port}"
+        return f"unix:{self.unix_path}" if self.unix_path else f"{self.host}:{self.port}"
 
 
 def parse_address(text: str) -> ServerAddress:
-    """Parses "HOST:PORT", or the first line arena-server prints ("... tcp=HOST:PORT ..."); raises ClientError."""
+    """Parses "HOST:PORT", "unix:PATH", or the first line arena-server prints (its unix=PATH when it has one,
+    else its tcp=HOST:PORT); raises ClientError."""
+    u = _UNIX_FIELD.search(text) or _UNIX.match(text.strip())
+    if u:
+        return ServerAddress("", 0, u.group(1))
     m = _TCP.search(text) or _PLAIN.match(text.strip())
     if not m or int(m.group(2)) > 65535:
         raise ClientError(None, f"not a server address (HOST:PORT): '{text}'")
@@ -67,8 +75,9 @@ class Client:
 
     def __init__(self, host: str = "127.0.0.1", port: int = 0, name: str = "python-client",
                  robots: Optional[Sequence[int]] = None, count: int = 1, timeout_s: float = 10.0,
-                 protocol: str = VERSION):
+                 protocol: str = VERSION, unix_path: str = ""):
         self._framer = LineFramer()
+        self._unsent: List[bytes] = []
         self._backlog: Deque[ServerMessage] = deque()
         self.errors: List[Error] = []
         """Non-fatal errors the server sent, oldest first."""
@@ -77,11 +86,22 @@ class Client:
         self.ignored: int = 0
         """Server lines of a message type this build does not know (a newer MINOR), skipped."""
         self._sock: Optional[socket.socket] = None
-        try:
-            self._sock = socket.create_connection((host, port), timeout=timeout_s)
-        except OSError as e:
-            raise ClientError(None, f"cannot connect to {host}:{port}: {e.strerror or e}") from None
-        self._sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        if unix_path:
+            try:
+                self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                self._sock.settimeout(timeout_s)
+                self._sock.connect(unix_path)
+            except OSError as e:
+                if self._sock is not None:
+                    self._sock.close()
+                self._sock = None
+                raise ClientError(None, f"cannot connect to unix:{unix_path}: {e.strerror or e}") from None
+        else:
+            try:
+                self._sock = socket.create_connection((host, port), timeout=timeout_s)
+            except OSError as e:
+                raise ClientError(None, f"cannot connect to {host}:{port}: {e.strerror or e}") from None
+            self._sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self._sock.settimeout(None)
         try:
             self._handshake(name, robots, count, timeout_s, protocol)
@@ -93,7 +113,7 @@ class Client:
     def connect(cls, address: str, **kwargs) -> "Client":
         """Connects to "HOST:PORT" (or an arena-server 'listening' line) and joins; see the class for kwargs."""
         a = parse_address(address)
-        return cls(a.host, a.port, **kwargs)
+        return cls(a.host, a.port, unix_path=a.unix_path, **kwargs)
 
     def _handshake(self, name: str, robots: Optional[Sequence[int]], count: int, timeout_s: float,
                    protocol: str) -> None:
@@ -163,6 +183,8 @@ class Client:
                     raise ClientError(e.code, f"bad message from the server: {e.message}") from None
             if self._sock is None:
                 return None
+            if self._unsent:
+                self._flush()  # never wait for the server with an answer unsent
             wait = None
             if deadline is not None:
                 wait = deadline - time.monotonic()
@@ -218,10 +240,17 @@ class Client:
 
     def send_raw(self, line: str) -> None:
         """Sends one raw line (terminator included); raises ClientError when the connection is gone."""
+        self._unsent.append(line.encode("utf-8"))
+        self._flush()
+
+    def _flush(self) -> None:
         if self._sock is None:
+            self._unsent.clear()
             raise ClientError(None, "send: the connection is closed")
+        data = b"".join(self._unsent)
+        self._unsent.clear()
         try:
-            self._sock.sendall(line.encode("utf-8"))
+            self._sock.sendall(data)
         except OSError as e:
             raise ClientError(None, f"send: {e.strerror or e}") from None
 
@@ -232,11 +261,16 @@ class Client:
         demand = Demand(robot=robot, tick=tick, speed_mps=float(speed_mps), turn_rate_radps=float(turn_rate_radps))
         if self.lockstep and crumbs:
             demand.crumbs = list(crumbs)
-        self.send_raw(codec.encode(demand))
+        # demands (and reports) are written together once no received message is left to handle, or before
+        # the client blocks: a connection driving several robots answers a tick in one write
+        self._unsent.append(codec.encode(demand).encode("utf-8"))
+        if not self._backlog and not self._framer.has_events():
+            self._flush()
 
     def send_report(self, robot: int, values: Mapping[str, float]) -> None:
-        """Sends controller statistics (finite numbers by name) for the server's metrics."""
-        self.send_raw(codec.encode(Report(robot=robot, values=dict(values))))
+        """Sends controller statistics (finite numbers by name) for the server's metrics; written with the next
+        demand, or before the client blocks."""
+        self._unsent.append(codec.encode(Report(robot=robot, values=dict(values))).encode("utf-8"))
 
     def fetch(self, ids: Iterable[DatagramId], timeout_s: float = 5.0) -> List[CrumbDatagram]:
         """Asks the server for datagrams UDP lost and blocks for the answer; other messages that arrive meanwhile

@@ -55,7 +55,7 @@ class CrumbChannel:
         self.run = run
         self.crumb_key = crumb_key
         self.stats = CrumbStats()
-        self._next_seq = 0
+        self._next_seq: Dict[int, int] = {}  # per sender: ids do not depend on which robots share a process
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -71,16 +71,16 @@ class CrumbChannel:
         """The channel the server's hello names, signed with the key from its welcome."""
         return cls(client.hello.crumb_port, client.hello.crumb_address, client.hello.run, client.welcome.crumb_key)
 
-    @property
-    def next_seq(self) -> int:
-        """The seq the next datagram will carry."""
-        return self._next_seq
+    def next_seq(self, sender: int) -> int:
+        """The seq the next datagram of `sender` will carry."""
+        return self._next_seq.get(sender, 0)
 
     def broadcast(self, sender: int, crumbs: Sequence[Crumb]) -> List[CrumbDatagram]:
         """Broadcasts a crumb list, chunked into datagrams of at most 1400 bytes; returns the datagrams sent
         (attach them to the demand in lockstep).  An empty list sends nothing."""
-        datagrams = codec.chunk_crumbs(self.run, sender, self._next_seq, list(crumbs), MAX_UNSIGNED_DATAGRAM_BYTES)
-        self._next_seq = (self._next_seq + len(datagrams)) & 0xFFFFFFFF
+        seq = self._next_seq.get(sender, 0)
+        datagrams = codec.chunk_crumbs(self.run, sender, seq, list(crumbs), MAX_UNSIGNED_DATAGRAM_BYTES)
+        self._next_seq[sender] = (seq + len(datagrams)) & 0xFFFFFFFF
         for d in datagrams:
             data = codec.sign_datagram(codec.encode_datagram(d), self.crumb_key)
             # a lost datagram is no error: lockstep runs fetch it, realtime runs live with it

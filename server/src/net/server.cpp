@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "arena/protocol/codec.h"
@@ -42,11 +43,11 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
       opt(Normalised(std::move(options), world.robot_count())),
       hooks(std::move(h)),
       acceptor(io),
+      unix_acceptor(io),
       crumb_socket(io),
       signals(io, SIGINT, SIGTERM),
       start_timer(io),
       linger_timer(io),
-      accept_timer(io),
       clock(io),
       barrier(io),
       registry(world.robot_count(), opt.max_connections),
@@ -57,6 +58,13 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
   acceptor.set_option(tcp::acceptor::reuse_address(true));
   acceptor.bind(endpoint);
   acceptor.listen();
+  if (!opt.unix_path.empty()) {
+    // a socket file left by a run that died would make bind fail
+    if (std::filesystem::is_socket(opt.unix_path)) std::filesystem::remove(opt.unix_path);
+    unix_acceptor.open();
+    unix_acceptor.bind(asio::local::stream_protocol::endpoint(opt.unix_path));
+    unix_acceptor.listen();
+  }
   // the crumb channel: every process on the host binds the same port with SO_REUSEADDR
   crumb_socket.open(udp::v4());
   crumb_socket.set_option(udp::socket::reuse_address(true));
@@ -66,7 +74,8 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
 }
 
 void Server::Impl::Begin() {
-  Accept();
+  Accept(acceptor);
+  if (unix_acceptor.is_open()) Accept(unix_acceptor);
   ReceiveCrumb();
   signals.async_wait([this](boost::system::error_code ec, int signo) {
     if (!ec) End(signo == SIGINT ? "sigint" : "sigterm");
@@ -163,8 +172,9 @@ void Server::Impl::Publish() {
       if (world.robot(robot).broken || registry.owner(robot) != id) continue;
       line.clear();
       protocol::EncodeSensor(MakeSensor(world, robot, opt.mode, relay.due()), line);
-      session->Send(line, true);
+      session->Send(line, true, false);
     }
+    session->Flush();  // the connection's lines of this tick in one write
   }
 }
 
@@ -189,10 +199,14 @@ void Server::Impl::End(const std::string& reason) {
   clock.Stop();
   barrier.Cancel();
   start_timer.cancel();
-  accept_timer.cancel();
   signals.cancel();
   boost::system::error_code ec;
   acceptor.close(ec);
+  if (unix_acceptor.is_open()) {
+    unix_acceptor.close(ec);
+    std::error_code removed;
+    std::filesystem::remove(opt.unix_path, removed);
+  }
   crumb_socket.close(ec);
   spdlog::info("run {} ends at tick {} ({:.1f} s simulated): {}", opt.run_id, world.tick(), world.time_s(), reason);
   const std::string line = protocol::Encode(protocol::ServerMessage(protocol::End{reason, world.tick()}));
@@ -233,16 +247,18 @@ void Server::Impl::WriteOutputs() {
   if (!opt.crumbs_path.empty()) WriteJsonFile(opt.crumbs_path, CrumbsJson(LiveCrumbs()), -1, "crumbs");
 }
 
-void Server::Impl::Accept() {
-  acceptor.async_accept([this](boost::system::error_code ec, tcp::socket socket) {
-    if (ended || !acceptor.is_open()) return;
+template <typename Acceptor>
+void Server::Impl::Accept(Acceptor& from) {
+  from.async_accept([this, &from](boost::system::error_code ec, typename Acceptor::protocol_type::socket socket) {
+    if (ended || !from.is_open()) return;
     if (ec == asio::error::no_descriptors || ec == boost::system::errc::too_many_files_open_in_system) {
       // out of descriptors: the connection stays in the backlog; retrying at once would spin
       if (!out_of_descriptors) spdlog::warn("accept: {}; retrying every {} ms", ec.message(), kAcceptBackoff.count());
       out_of_descriptors = true;
-      accept_timer.expires_after(kAcceptBackoff);
-      accept_timer.async_wait([this](boost::system::error_code e) {
-        if (!e && !ended) Accept();
+      // a timer of each acceptor's own (TCP and Unix may both wait), which End's flag stops
+      auto timer = std::make_shared<asio::steady_timer>(io, kAcceptBackoff);
+      timer->async_wait([this, &from, timer](boost::system::error_code e) {
+        if (!e && !ended) Accept(from);
       });
       return;
     }
@@ -256,7 +272,7 @@ void Server::Impl::Accept() {
       else
         session->Refuse(ErrorCode::kServerFull, "at most " + std::to_string(opt.max_connections) + " connections");
     }
-    Accept();
+    Accept(from);
   });
 }
 
@@ -289,6 +305,7 @@ Server::~Server() = default;
 
 uint16_t Server::tcp_port() const { return impl_->acceptor.local_endpoint().port(); }
 uint16_t Server::udp_port() const { return impl_->crumb_port; }
+const std::string& Server::unix_path() const { return impl_->opt.unix_path; }
 const std::string& Server::run_id() const { return impl_->opt.run_id; }
 
 std::string Server::Run() {

@@ -43,7 +43,8 @@ struct Server::Impl : SessionHost {
   void Break(int robot, const std::string& reason);
   void End(const std::string& reason);
   void WriteOutputs();
-  void Accept();
+  template <typename Acceptor>
+  void Accept(Acceptor& from);
   std::string HelloLine() const;
   void ReceiveCrumb();
 
@@ -67,9 +68,10 @@ struct Server::Impl : SessionHost {
   ServerOptions opt;  // run_id filled in, wait_for clamped to the robot count
   ServerHooks hooks;
   boost::asio::ip::tcp::acceptor acceptor;
+  boost::asio::local::stream_protocol::acceptor unix_acceptor;
   boost::asio::ip::udp::socket crumb_socket;
   boost::asio::signal_set signals;
-  boost::asio::steady_timer start_timer, linger_timer, accept_timer;
+  boost::asio::steady_timer start_timer, linger_timer;
   TickClock clock;
   LockstepBarrier barrier;
   ConnectionRegistry registry;

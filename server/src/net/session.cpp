@@ -7,13 +7,32 @@ namespace arena::net {
 namespace asio = boost::asio;
 using protocol::ErrorCode;
 
-Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, SessionLimits limits)
-    : socket_(std::move(socket)), join_timer_(socket_.get_executor()), host_(host), id_(id), limits_(limits) {
+Session::Accepted Session::FromTcp(asio::ip::tcp::socket socket) {
   boost::system::error_code ec;
-  const auto endpoint = socket_.remote_endpoint(ec);
-  address_ = ec ? "?" : endpoint.address().to_string();
-  peer_ = ec ? "?" : address_ + ":" + std::to_string(endpoint.port());
-  socket_.set_option(asio::ip::tcp::no_delay(true), ec);
+  const auto endpoint = socket.remote_endpoint(ec);
+  // small sensor lines must not wait for Nagle's algorithm
+  boost::system::error_code ignored;
+  socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+  const std::string address = ec ? "?" : endpoint.address().to_string();
+  return {asio::generic::stream_protocol::socket(std::move(socket)), address,
+          ec ? "?" : address + ":" + std::to_string(endpoint.port())};
+}
+
+Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, SessionLimits limits)
+    : Session(FromTcp(std::move(socket)), host, id, limits) {}
+
+Session::Session(asio::local::stream_protocol::socket socket, SessionHost& host, int id, SessionLimits limits)
+    : Session(Accepted{asio::generic::stream_protocol::socket(std::move(socket)), "unix", "unix:" + std::to_string(id)},
+              host, id, limits) {}
+
+Session::Session(Accepted accepted, SessionHost& host, int id, SessionLimits limits)
+    : socket_(std::move(accepted.socket)),
+      join_timer_(socket_.get_executor()),
+      host_(host),
+      id_(id),
+      limits_(limits),
+      peer_(std::move(accepted.peer)),
+      address_(std::move(accepted.address)) {
   tokens_ = limits_.burst_per_robot;
   last_refill_s_ = host_.RateClockSeconds();
 }
@@ -94,7 +113,7 @@ void Session::HandleBytes(std::string_view bytes) {
   }
 }
 
-void Session::Send(std::string line, bool droppable) {
+void Session::Send(std::string line, bool droppable, bool write) {
   if (closed_ || close_after_write_) return;
   // a slow reader loses its oldest sensor messages first, never anyone else's time
   if (queue_.size() >= limits_.max_queued_messages * std::max<size_t>(1, robots_.size())) {
@@ -114,7 +133,7 @@ void Session::Send(std::string line, bool droppable) {
     Close();
     return;
   }
-  Write();
+  if (write) Write();
 }
 
 void Session::SendError(ErrorCode code, std::string message, bool fatal, std::optional<int> robot) {
@@ -157,7 +176,7 @@ void Session::Close() {
   closed_ = true;
   boost::system::error_code ec;
   join_timer_.cancel();
-  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ec);
+  socket_.shutdown(asio::socket_base::shutdown_both, ec);
   socket_.close(ec);
   host_.OnClosed(*this);
 }

@@ -1,5 +1,5 @@
 #pragma once
-// One TCP connection to a controller: line framing in, a bounded queue out. A session knows
+// One connection to a controller (TCP or a Unix-domain socket): line framing in, a bounded queue out. A session knows
 // nothing of the simulation; it hands decoded messages to its SessionHost (the Server).
 // boost 1.74 asio needs std::exchange declared first
 // clang-format off
@@ -47,6 +47,8 @@ struct SessionStats {
 class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(boost::asio::ip::tcp::socket socket, SessionHost& host, int id, SessionLimits limits);
+  /// A Unix-domain connection: its address is "unix" (one host, like loopback TCP).
+  Session(boost::asio::local::stream_protocol::socket socket, SessionHost& host, int id, SessionLimits limits);
 
   /// Starts reading and the join timer; `greeting` is sent first.
   void Start(std::string greeting);
@@ -55,8 +57,12 @@ class Session : public std::enable_shared_from_this<Session> {
   void Refuse(protocol::ErrorCode code, std::string message);
 
   /// Queues a line; droppable lines (sensor messages) are dropped oldest-first when the
-  /// peer reads too slowly.
-  void Send(std::string line, bool droppable = false);
+  /// peer reads too slowly. With write = false the line waits for Flush (or the next Send):
+  /// a tick's lines for several robots go out in one write.
+  void Send(std::string line, bool droppable = false, bool write = true);
+
+  /// Writes what Send queued without writing.
+  void Flush() { Write(); }
 
   /// Sends a typed error; a fatal one closes the session once it is written.
   void SendError(protocol::ErrorCode code, std::string message, bool fatal, std::optional<int> robot = std::nullopt);
@@ -90,12 +96,18 @@ class Session : public std::enable_shared_from_this<Session> {
   void SetJoined(std::string name, std::vector<int> robots);
 
  private:
+  struct Accepted {
+    boost::asio::generic::stream_protocol::socket socket;
+    std::string address, peer;
+  };
+  static Accepted FromTcp(boost::asio::ip::tcp::socket socket);
+  Session(Accepted accepted, SessionHost& host, int id, SessionLimits limits);
   void Read();
   void HandleBytes(std::string_view bytes);
   void Write();
   bool TakeToken();
 
-  boost::asio::ip::tcp::socket socket_;
+  boost::asio::generic::stream_protocol::socket socket_;
   boost::asio::steady_timer join_timer_;
   SessionHost& host_;
   int id_;

@@ -38,11 +38,13 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m arena_client.controllers",
                                  description="A robot controller of the paper: random, directed or ant.")
     ap.add_argument("--type", default="ant", choices=["random", "directed", "ant"], help="random, directed or ant")
-    ap.add_argument("--server", required=True, help="HOST:PORT of arena-server (or its 'listening' line)")
+    ap.add_argument("--server", required=True, help="HOST:PORT or unix:PATH of arena-server (or its 'listening' line)")
     ap.add_argument("--robot", type=int, nargs="+", action="extend", default=[],
                     help="robot ids to drive (default: the next free one)")
     ap.add_argument("--count", type=int, default=1, help="how many free robots to drive when --robot is not given")
     ap.add_argument("--seed", type=int, default=1, help="seed of the controller's random choices")
+    ap.add_argument("--seed-per-robot", action="store_true",
+                    help="robot ID's choices are seeded as if it ran alone with --seed SEED+ID (packed trials)")
     ap.add_argument("--name", default="", help="name shown in the server's metrics (default: the type)")
     ap.add_argument("--version", action="version", version=f"arena-py-controller {__version__}",
                     help="print the version and exit")
@@ -107,13 +109,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     params = params_from_args(args)
     try:
         address = parse_address(args.server)
-        link = Client(address.host, address.port, name=args.name or args.type, robots=args.robot, count=args.count)
+        link = Client(address.host, address.port, name=args.name or args.type, robots=args.robot, count=args.count,
+                      unix_path=address.unix_path)
         channel = CrumbChannel.for_client(link)
         inbox = CrumbInbox(channel, link)
         kind = parse_kind(args.type)
         seed = args.seed & ((1 << 64) - 1)
         brains: Dict[int, Controller] = {
-            i: Controller(kind, params, (seed * 1000003 + i) & ((1 << 64) - 1)) for i in link.welcome.robots}
+            i: Controller(kind, params, ((seed + (i if args.seed_per_robot else 0)) * 1000003 + i) & ((1 << 64) - 1))
+            for i in link.welcome.robots}
         while not _stop:
             sensor = link.next_sensor(1.0)
             if sensor is None:

@@ -40,6 +40,7 @@ struct ServerOptions {
   size_t max_unsent_bytes = size_t(4) << 20;
   double rate_per_robot_hz = 100.0;
   double join_timeout_s = 10.0;
+  std::string unix_path;  ///< also listen on this Unix-domain socket (replacing a stale file); empty = TCP only
 };
 
 /// Pictures are drawn by the caller (arena::render stays out of arena::net): called with the
@@ -57,6 +58,8 @@ class Server {
 
   uint16_t tcp_port() const;
   uint16_t udp_port() const;
+  /// The Unix-domain socket's path, or empty.
+  const std::string& unix_path() const;
   const std::string& run_id() const;
 
   /// Serves until an end condition, a signal (SIGINT, SIGTERM) or Stop(); writes the

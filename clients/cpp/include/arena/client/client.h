@@ -32,7 +32,8 @@ struct ConnectOptions {
   std::string name = "cpp-client";  ///< shown in the server's logs and metrics
   std::vector<int> robots;          ///< ids to claim; empty: claim `count` free robots
   int count = 1;
-  double timeout_s = 10.0;  ///< for connecting and the handshake
+  double timeout_s = 10.0;     ///< for connecting and the handshake
+  std::string unix_path = "";  ///< connect to this Unix-domain socket instead of host:port
 };
 
 class Client {
@@ -53,11 +54,14 @@ class Client {
   std::optional<protocol::Sensor> NextSensor(double timeout_s = -1);
 
   /// Sends a demand answering the sensor message of `tick`; in lockstep, `crumbs` are the
-  /// datagrams this robot broadcast while handling that tick.
+  /// datagrams this robot broadcast while handling that tick. Demands and reports are
+  /// written together once no received message is left to handle (or before the client
+  /// blocks): a connection driving several robots answers a tick in one write.
   void SendDemand(int robot, int64_t tick, double speed_mps, double turn_rate_radps,
                   const std::vector<protocol::CrumbDatagram>& crumbs = {});
 
-  /// Sends controller statistics for the server's metrics.
+  /// Sends controller statistics for the server's metrics (written with the next demand, or
+  /// before the client blocks).
   void SendReport(int robot, const std::map<std::string, double>& values);
 
   /// Asks the server for datagrams UDP lost; blocks for the answer (other messages that
@@ -83,6 +87,9 @@ class Client {
 
  private:
   std::optional<protocol::ServerMessage> ReadMessage(double timeout_s);
+  void Queue(const std::string& line);  // written by the next Flush
+  void Flush();
+  void FlushUnlessMoreToRead();
 
   int fd_ = -1;
   protocol::LineFramer framer_;
@@ -91,14 +98,16 @@ class Client {
   protocol::Welcome welcome_;
   std::vector<protocol::Error> errors_;
   std::optional<protocol::End> end_;
-  std::string out_;
+  std::string out_, unsent_;
   uint64_t unknown_messages_ = 0;
 };
 
-/// Where to find a server: "HOST:PORT", or the first line arena-server prints.
+/// Where to find a server: "HOST:PORT", "unix:PATH", or the first line arena-server prints
+/// (its unix=PATH when it has one, else its tcp=HOST:PORT).
 struct ServerAddress {
   std::string host;
-  uint16_t port;
+  uint16_t port = 0;
+  std::string unix_path = "";  ///< non-empty: a Unix-domain socket
 };
 ServerAddress ParseAddress(const std::string& text);
 

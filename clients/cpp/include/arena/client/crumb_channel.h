@@ -54,7 +54,8 @@ class CrumbChannel {
   std::string address_;
   std::string run_;
   std::string crumb_key_;
-  uint32_t next_seq_ = 0;
+  // per sender: a robot's datagram ids do not depend on which robots share its process
+  std::map<int, uint32_t> next_seq_;
   CrumbStats stats_;
 };
 
