@@ -100,6 +100,7 @@ def ray_backend(tasks: list[Task], address: str | None, run_kwargs: dict,
                 cpus_per_trial: float = 1.0) -> Iterator[dict]:
     try:
         import ray  # noqa: PLC0415
+        from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy  # noqa: PLC0415
     except ImportError as e:
         raise BackendUnavailable(
             "--backend ray needs the 'ray' package, which is not installed in this venv: "
@@ -107,6 +108,15 @@ def ray_backend(tasks: list[Task], address: str | None, run_kwargs: dict,
     env = {"PYTHONPATH": SCRIPTS_DIR + os.pathsep + os.environ.get("PYTHONPATH", "")}
     ray.init(address=address or None, ignore_reinit_error=True, runtime_env={"env_vars": env},
              log_to_driver=False)
+    run_kwargs = self_contained(run_kwargs)
+    paths = needed_paths(tasks, run_kwargs)
+    # one check per node, pinned there, before any trial is submitted
+    probe = ray.remote(num_cpus=0)(missing_paths)
+    nodes = [n for n in ray.nodes() if n.get("Alive")]
+    checks = {n["NodeManagerAddress"]: probe.options(
+        scheduling_strategy=NodeAffinitySchedulingStrategy(n["NodeID"], soft=False)
+    ).remote(paths) for n in nodes}
+    check_workers({k: ray.get(v) for k, v in checks.items()}, "ray backend")
     remote = ray.remote(num_cpus=cpus_per_trial, max_retries=0)(run_trial)
     refs = {remote.remote(t, **run_kwargs): t for t in tasks}
     pending = list(refs)
@@ -122,6 +132,48 @@ def ray_backend(tasks: list[Task], address: str | None, run_kwargs: dict,
     finally:
         for ref in pending:
             ray.cancel(ref, force=True)
+
+
+def self_contained(run_kwargs: dict) -> dict:
+    """run_kwargs that mean the same on any worker: the trial command, the repository (against which
+    run_trial resolves the world files and runs the trial) and the output root as absolute paths of
+    the driver's machine, so that no worker resolves them against its own working directory. The
+    workers must see them at the same paths (a shared file system); check_workers says when not."""
+    from .trial import REPO_ROOT
+
+    kw = dict(run_kwargs)
+    cmd = list(kw["cmd"])
+    cmd = [os.path.abspath(c) if os.path.isfile(c) else c for c in cmd]
+    kw["cmd"] = cmd
+    kw["repo_root"] = os.path.abspath(kw.get("repo_root") or REPO_ROOT)
+    kw["out_root"] = os.path.abspath(kw["out_root"])
+    return kw
+
+
+def needed_paths(tasks: list[Task], run_kwargs: dict) -> list[str]:
+    """What a worker must see to run the tasks: the trial command's files and every world file."""
+    from .trial import world_path
+
+    paths = [c for c in run_kwargs["cmd"] if os.path.isabs(c)]
+    worlds = {world_path(t.world, run_kwargs["repo_root"]) for t in tasks}
+    paths += sorted(w if os.path.isabs(w) else os.path.join(run_kwargs["repo_root"], w) for w in worlds)
+    return paths
+
+
+def missing_paths(paths: list[str]) -> list[str]:
+    """The paths this machine cannot see (run on each worker)."""
+    return [p for p in paths if not os.path.exists(p)]
+
+
+def check_workers(results: dict, what: str) -> None:
+    """Raises BackendUnavailable naming every worker that cannot see a needed path."""
+    problems = [f"{worker}: {', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}"
+                for worker, missing in sorted(results.items()) if missing]
+    if problems:
+        raise BackendUnavailable(
+            f"{what}: these workers cannot see the trial's files at the driver's paths (the workers "
+            "need the repository, its build and the output folder on a shared file system, at the "
+            "same absolute paths):\n  " + "\n  ".join(problems))
 
 
 def _package_zip() -> str:
@@ -157,8 +209,12 @@ def dask_backend(tasks: list[Task], address: str | None, jobs: int,
         cluster = LocalCluster(n_workers=max(1, jobs), threads_per_worker=1, processes=True,
                                dashboard_address=None)
         client = Client(cluster)
+    run_kwargs = self_contained(run_kwargs)
     futures = []
     try:
+        # every worker that is there now checks that it sees the trial's files (run_trial checks
+        # again for a worker that joins later)
+        check_workers(client.run(missing_paths, needed_paths(tasks, run_kwargs)), "dask backend")
         futures = [client.submit(run_trial, t, pure=False, key=f"trial-{i}-{t.label()}",
                                  retries=0, **run_kwargs) for i, t in enumerate(tasks)]
         by_key = {f.key: t for f, t in zip(futures, tasks)}

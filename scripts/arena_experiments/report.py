@@ -10,6 +10,7 @@ import pandas as pd
 
 from .analysis import CONTROLLER_LABEL, markdown_table
 from .claims import CONFIRMED, NOT, PARTLY, UNTESTABLE
+from .trial import PACKED
 
 VERDICT_ORDER = (CONFIRMED, PARTLY, NOT, UNTESTABLE)
 
@@ -94,6 +95,8 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
                  f"{sweep.skipped} already done) in **{sweep.wall_s:.1f} s** wall = "
                  f"**{sweep.trials_per_s:.2f} trials/s**, backend {sweep.backend}, jobs "
                  f"{sweep.jobs}" + (" — INTERRUPTED" if sweep.interrupted else ""))
+        L.append(f"- controllers: {PACKED}; lockstep makes a packed trial the same run as one process "
+                 "per robot")
     if runs:
         tot = sum(r.get("sweep_wall_s", 0.0) for r in runs)
         tr = sum(r.get("ran", 0) for r in runs)

@@ -56,9 +56,15 @@ def world_path(world: str, repo_root: str = REPO_ROOT) -> str:
     return os.path.join(repo_root, "maps", f"{world}.yaml")
 
 
+# sweeps pack a trial's controllers into one process over one connection: lockstep makes it the very
+# run of one process per robot (tested), without the per-tick wake-ups of as many processes
+PACKED = "all robots of a trial in one controller process (arena-trial --robots-per-process)"
+
+
 def trial_argv(task: Task, cmd: list[str], out_dir: str, repo_root: str = REPO_ROOT) -> list[str]:
     return cmd + ["--world", world_path(task.world, repo_root), "--controller", task.controller,
-                  "--robots", str(task.robots), "--seed", str(task.seed), "--mode", "lockstep",
+                  "--robots", str(task.robots), "--robots-per-process", str(task.robots),
+                  "--seed", str(task.seed), "--mode", "lockstep",
                   "--noise-variance", repr(float(task.noise_variance)), "--out", out_dir,
                   "--window", repr(float(task.window_s)),
                   "--time-limit", repr(float(task.time_limit_s)), "--quiet"]
@@ -100,6 +106,9 @@ def run_trial(task: Task, out_root: str, cmd: list[str], binary_hash: str = "",
     if os.path.exists(metrics_path):
         os.remove(metrics_path)  # a stale file from an interrupted attempt must not be read
     argv = trial_argv(task, cmd, out_dir, repo_root)
+    # a worker that cannot see the trial's files says which, instead of a failing trial's log
+    unseen = [p for p in (argv[0], os.path.join(repo_root, world_path(task.world, repo_root)))
+              if os.path.isabs(p) and not os.path.exists(p)]
     row = asdict(task)
     row["experiments"] = list(task.experiments)
     row.update({"schema": ROW_SCHEMA, "trial_dir": os.path.relpath(out_dir, out_root),
@@ -111,6 +120,10 @@ def run_trial(task: Task, out_root: str, cmd: list[str], binary_hash: str = "",
     # a trial whose worker died is not wanted any more: SIGKILL, not a clean stop that writes
     # metrics nobody reads (arena-trial's watchdog then kills its server and controllers at once)
     me = os.getpid()
+    if unseen:
+        row.update({"status": "failed", "finished_at": time.time(), "runner_wall_s": 0.0, "returncode": None,
+                    "error": f"host {socket.gethostname()} cannot see {', '.join(unseen)}"})
+        return row
     try:
         with open(log_path, "wb") as log:
             proc = subprocess.Popen(argv, stdout=log, stderr=log, stdin=subprocess.DEVNULL,

@@ -41,6 +41,7 @@ def main():
     ap.add_argument("--world", required=True)
     ap.add_argument("--controller", required=True)
     ap.add_argument("--robots", type=int, required=True)
+    ap.add_argument("--robots-per-process", type=int, default=1)
     ap.add_argument("--seed", type=int, required=True)
     ap.add_argument("--mode", default="lockstep")
     ap.add_argument("--noise-variance", type=float, default=0.0)
