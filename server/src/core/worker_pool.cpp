@@ -46,8 +46,10 @@ void WorkerPool::RunParts(void (*call)(void*, int), void* fn) {
   for (int left; (left = pending_.load(std::memory_order_acquire)) != 0;) pending_.wait(left);
   std::exception_ptr first;
   for (std::exception_ptr& e : errors_)
-    if (e && !first) first = std::exchange(e, nullptr);
-    else e = nullptr;
+    if (e && !first)
+      first = std::exchange(e, nullptr);
+    else
+      e = nullptr;
   if (first) std::rethrow_exception(first);
 }
 
