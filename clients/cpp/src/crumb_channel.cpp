@@ -107,9 +107,6 @@ std::vector<protocol::CrumbDatagram> CrumbInbox::Collect(const protocol::Sensor&
   if (sensor.tick == last_tick_) return last_;
   last_tick_ = sensor.tick;
   last_.clear();
-  // lockstep with nothing due: what has arrived waits in the socket until it is announced (a
-  // datagram is announced the tick after it was sent), without a recv per tick
-  if (client_.lockstep() && (!sensor.crumbs_due || sensor.crumbs_due->empty())) return last_;
   Absorb();
   if (!client_.lockstep()) {
     // realtime: apply on arrival

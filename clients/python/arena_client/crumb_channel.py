@@ -187,8 +187,6 @@ class CrumbInbox:
             return self._last
         self._last_tick = sensor.tick
         self._last = []
-        if self.client.lockstep and not sensor.crumbs_due:
-            return self._last  # nothing due: what has arrived waits in the socket until it is announced
         self._absorb()
         if not self.client.lockstep:
             # realtime: apply on arrival
