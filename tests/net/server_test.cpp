@@ -587,7 +587,7 @@ TEST_F(ServerTest, OutOfDescriptorsTheAcceptLoopWaitsAndRecovers) {
   EXPECT_EQ(first, text.rfind("retrying every 100 ms")) << "logged once per episode";
   held.clear();  // descriptors come free: the waiting connections are served
   ASSERT_FALSE(waiting[0]->NextOf("hello", 5.0).is_null());
-  // the log line and the hello race through two different descriptors: wait for the line
+  // on a loaded machine the recovery line can follow the hello by a second or more: wait for it
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (log_text().find("descriptors available again") == std::string::npos &&
          std::chrono::steady_clock::now() < until)
