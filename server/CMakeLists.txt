@@ -19,6 +19,7 @@ add_library(arena_core
   src/core/sensors/regions.cpp
   src/core/sensors/landmarks.cpp
   src/core/draw.cpp
+  src/core/snapshot.cpp
   src/core/scenes.cpp)
 add_library(arena::core ALIAS arena_core)
 target_include_directories(arena_core PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
@@ -36,10 +37,29 @@ endif()
 add_library(arena_net
   src/net/server.cpp src/net/client_messages.cpp src/net/session.cpp src/net/connection_registry.cpp
   src/net/lockstep_barrier.cpp src/net/tick_clock.cpp src/net/crumb_relay.cpp src/net/sensor_message.cpp
-  src/net/metrics_writer.cpp)
+  src/net/metrics_writer.cpp src/net/viewer_hub.cpp)
 add_library(arena::net ALIAS arena_net)
 target_include_directories(arena_net PUBLIC include)
-target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE Boost::headers spdlog::spdlog
-                      nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE arena::viewer arena::record Boost::headers
+                      spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
+
+# arena::record: recordings of runs (docs/recording.md), written by the server, read by arena-replay
+find_package(ZLIB REQUIRED)
+add_library(arena_record src/record/recording_format.cpp src/record/recording_writer.cpp
+            src/record/recording_reader.cpp)
+add_library(arena::record ALIAS arena_record)
+target_include_directories(arena_record PUBLIC include)
+target_link_libraries(arena_record PUBLIC arena::core PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json spdlog::spdlog)
+
+# arena::viewer: the browser viewer's HTTP and WebSocket server (Boost.Beast) and its messages
+add_library(arena_viewer src/net/viewer_server.cpp src/net/viewer_frame.cpp)
+add_library(arena::viewer ALIAS arena_viewer)
+target_include_directories(arena_viewer PUBLIC include)
+target_link_libraries(arena_viewer PUBLIC arena::core arena::record nlohmann_json::nlohmann_json Boost::headers
+                      PRIVATE spdlog::spdlog Threads::Threads)
+# where the page's files are; arena-server --viewer-web and arena-replay --web override it
+set(ARENA_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web CACHE PATH "the browser viewer's page files")
 
 add_subdirectory(app)
+add_subdirectory(replay)
+

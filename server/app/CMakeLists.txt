@@ -1,5 +1,6 @@
 add_executable(arena-server arena_server.cpp)
 target_link_libraries(arena-server PRIVATE arena::net arena::core arena::cli)
+target_compile_definitions(arena-server PRIVATE ARENA_WEB_DIR="${ARENA_WEB_DIR}")
 if(ARENA_WITH_RENDER)
   target_link_libraries(arena-server PRIVATE arena::render)
   target_compile_definitions(arena-server PRIVATE ARENA_HAVE_RENDER)

@@ -1,6 +1,6 @@
 // arena-server: loads a world and serves robot controllers over TCP (protocol/PROTOCOL.md).
 // The first stdout line says where it listens:
-//   arena-server listening tcp=HOST:PORT udp=PORT run=RUNID
+//   arena-server listening tcp=HOST:PORT udp=PORT run=RUNID [viewer=http://HOST:PORT/]
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -43,6 +43,13 @@ int main(int argc, char** argv) {
   app.add_option("--crumbs", opt.crumbs_path, "write the crumbs alive at the end (JSON [[x, y, heading], ...])");
   app.add_option("--progress-every", opt.progress_every_s,
                  "print a progress line on stdout every this many simulated s");
+  opt.viewer_web_dir = ARENA_WEB_DIR;
+  app.add_option("--viewer", opt.viewer_port, "serve the browser viewer on this port (0 picks a free one)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--viewer-host", opt.viewer_host, "the viewer's listen address (loopback by default)");
+  app.add_flag("--viewer-control", opt.viewer_control, "viewers may pause and set the speed of a realtime run");
+  app.add_option("--viewer-web", opt.viewer_web_dir, "folder of the viewer's page files")->check(CLI::ExistingDirectory);
+  app.add_option("--record", opt.record_path, "record every tick to this file (gzip JSON Lines, docs/recording.md)");
   arena::cli::AddStandardOptions(app, "arena-server", log_level);
   CLI11_PARSE(app, argc, argv);
   arena::cli::StartLogging("arena-server", log_level);
@@ -75,7 +82,8 @@ int main(int argc, char** argv) {
 #endif
     arena::net::Server server(std::move(def), opt, hooks);
     std::cout << "arena-server listening tcp=" << opt.host << ":" << server.tcp_port() << " udp=" << server.udp_port()
-              << " run=" << server.run_id() << std::endl;
+              << " run=" << server.run_id()
+              << (server.viewer_url().empty() ? "" : " viewer=" + server.viewer_url()) << std::endl;
     const std::string reason = server.Run();
     spdlog::info("done: {}", reason);
   } catch (const arena::LoadError& e) {

@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   double window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
   double start_timeout = 60.0;
-  bool quiet = false, video = false;
+  bool quiet = false, video = false, no_record = false, viewer_control = false;
+  std::optional<int> viewer_port;
   std::vector<std::string> customs_text, controller_args;
   app.add_option("--world", world, "world file")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "random, directed or ant")
@@ -123,6 +124,10 @@ int main(int argc, char** argv) {
   app.add_option("--controller-arg", controller_args, "extra argument passed to every arena-controller (repeatable)");
   app.add_option("--progress-every", progress_every, "simulated seconds between progress lines")->capture_default_str();
   app.add_flag("--video", video, "also record DIR/run.avi");
+  app.add_flag("--no-record", no_record, "do not record the run into DIR/recording.jsonl.gz (docs/recording.md)");
+  app.add_option("--viewer", viewer_port, "serve the browser viewer on this port (0 picks a free one)")
+      ->check(CLI::Range(0, 65535));
+  app.add_flag("--viewer-control", viewer_control, "viewers may pause and set the speed of a realtime run");
   app.add_flag("--quiet", quiet, "no progress output");
   arena::cli::AddStandardOptions(app, "arena-trial", log_level);  // passed on to arena-server
   CLI11_PARSE(app, argc, argv);
@@ -191,6 +196,9 @@ int main(int argc, char** argv) {
   if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
+  if (!no_record) server_args.insert(server_args.end(), {"--record", (out / "recording.jsonl.gz").string()});
+  if (viewer_port) server_args.insert(server_args.end(), {"--viewer", std::to_string(*viewer_port)});
+  if (viewer_control) server_args.push_back("--viewer-control");
   int failures = 0;
   std::vector<std::string> problems;
   json commands = json::array();
@@ -216,6 +224,8 @@ int main(int argc, char** argv) {
       }
     }
     const std::string host_port = std::regex_replace(address, std::regex(R"(.*tcp=(\S+).*)"), "$1");
+    if (std::smatch url; std::regex_search(address, url, std::regex(R"(viewer=(\S+))")))
+      std::cerr << "arena-trial: viewer " << url[1] << "\n";
 
     std::vector<std::unique_ptr<ChildProcess>> controllers;
     int index = 0;

@@ -63,6 +63,8 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
   crumb_socket.set_option(asio::socket_base::broadcast(true));
   crumb_socket.bind(udp::endpoint(asio::ip::address_v4::any(), opt.crumb_port));
   crumb_port = crumb_socket.local_endpoint().port();
+  if (ViewerHub::Wanted(opt))
+    viewers = std::make_unique<ViewerHub>(io, world, registry, opt, [this](bool p, double s) { return SetPace(p, s); });
 }
 
 void Server::Impl::Begin() {
@@ -90,6 +92,7 @@ void Server::Impl::StartTicks() {
   run_start = Clock::now();
   spdlog::info("run {} starts: {} robots, {} claimed, {} mode", opt.run_id, world.robot_count(),
                registry.ClaimedCount(), protocol::ToString(opt.mode));
+  if (viewers) viewers->AfterTick([this] { return LiveCrumbs(); });
   Publish();
   if (opt.mode == Mode::kLockstep)
     AwaitDemands();
@@ -132,6 +135,7 @@ void Server::Impl::StepAndPublish() {
   // a datagram announced this tick stays fetchable for a while even with a very short crumb lifetime
   relay.Expire(world.time_s(), std::max(opt.crumb_lifetime_s, 10 * world.def().physics.tick_s));
   if (hooks.on_tick) hooks.on_tick(world, LiveCrumbs());
+  if (viewers) viewers->AfterTick([this] { return LiveCrumbs(); });
   // end conditions
   const auto& task = world.task();
   if (task.first_goal_s && !deliveries_at_first_goal) deliveries_at_first_goal = task.deliveries;
@@ -206,6 +210,7 @@ void Server::Impl::End(const std::string& reason) {
     spdlog::error("final picture: {}", e.what());
   }
   WriteOutputs();
+  if (viewers) viewers->End(reason, LiveCrumbs());
   // give the sessions a moment to flush their last lines, then stop
   linger_timer.expires_after(std::chrono::seconds(1));
   linger_timer.async_wait([this](boost::system::error_code) { io.stop(); });
@@ -260,6 +265,14 @@ void Server::Impl::Accept() {
   });
 }
 
+std::optional<std::string> Server::Impl::SetPace(bool paused, double speedup) {
+  if (!started || ended) return "the run is not going";
+  opt.speedup = speedup;
+  clock.Stop();
+  if (!paused) clock.StartRealtime(world.def().physics.tick_s / opt.speedup, [this] { StepAndPublish(); });
+  return std::nullopt;
+}
+
 std::string Server::Impl::HelloLine() const {
   protocol::Hello h;
   h.server = "arena-server 0.1.0";
@@ -290,6 +303,7 @@ Server::~Server() = default;
 uint16_t Server::tcp_port() const { return impl_->acceptor.local_endpoint().port(); }
 uint16_t Server::udp_port() const { return impl_->crumb_port; }
 const std::string& Server::run_id() const { return impl_->opt.run_id; }
+std::string Server::viewer_url() const { return impl_->viewers ? impl_->viewers->url() : std::string(); }
 
 std::string Server::Run() {
   impl_->Begin();

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "arena/core/snapshot.h"
 #include "arena/core/world.h"
 
 namespace arena {
@@ -90,6 +91,13 @@ void SaveScreenshot(const World& world, const DrawOptions& options, const std::f
   canvas.Save(path);
 }
 
+void SaveScreenshot(const WorldDef& def, const Snapshot& snapshot, const DrawOptions& options,
+                    const std::filesystem::path& path, double pixels_per_m) {
+  PngCanvas canvas(def.grid.Bounds(), pixels_per_m);
+  DrawSnapshot(def, snapshot, {}, canvas, options);
+  canvas.Save(path);
+}
+
 struct VideoRecorder::Impl {
   cv::VideoWriter writer;
   Rect bounds;
@@ -112,6 +120,16 @@ VideoRecorder::~VideoRecorder() = default;
 void VideoRecorder::AddFrame(const World& world, const DrawOptions& options) {
   PngCanvas canvas(impl_->bounds, impl_->scale);
   DrawWorld(world, canvas, options);
+  Write(canvas);
+}
+
+void VideoRecorder::AddFrame(const WorldDef& def, const Snapshot& snapshot, const DrawOptions& options) {
+  PngCanvas canvas(impl_->bounds, impl_->scale);
+  DrawSnapshot(def, snapshot, {}, canvas, options);
+  Write(canvas);
+}
+
+void VideoRecorder::Write(const PngCanvas& canvas) {
   cv::Mat frame(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<unsigned char*>(canvas.bgr()));
   impl_->writer.write(frame);
   ++impl_->frames;

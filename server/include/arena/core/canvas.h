@@ -11,6 +11,8 @@ namespace arena {
 
 class World;
 struct WorldDef;
+struct Snapshot;
+struct SensorReading;
 
 struct Color {
   uint8_t r, g, b;
@@ -47,10 +49,17 @@ struct DrawOptions {
 /// Draws the map, zones, crumbs, robots with their heading, and optional beams.
 void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options);
 
+/// Draws a snapshot of a run of `def` as DrawWorld does, with its own crumbs (options.crumbs is
+/// ignored); beams only where `readings` holds one reading per robot.
+void DrawSnapshot(const WorldDef& def, const Snapshot& snapshot, std::span<const SensorReading> readings,
+                  Canvas& canvas, const DrawOptions& options);
+
 /// The name a picture gives a world: its file's stem ("maps/easy.yaml" gives "easy"), never a path.
 std::string WorldName(const WorldDef& def);
 
 /// The caption of a run's final picture: the world's name, the simulated time and the deliveries.
 std::string FinalCaption(const World& world);
+/// The same caption for a snapshot of a run of `def`.
+std::string FinalCaption(const WorldDef& def, const Snapshot& snapshot);
 
 }  // namespace arena

@@ -39,6 +39,10 @@ inline constexpr double kDefaultPixelsPerMetre = 20.0;
 void SaveScreenshot(const World& world, const DrawOptions& options, const std::filesystem::path& path,
                     double pixels_per_m = kDefaultPixelsPerMetre);
 
+/// Draws a snapshot of a run of `def` (a recorded tick) and writes it as a PNG.
+void SaveScreenshot(const WorldDef& def, const Snapshot& snapshot, const DrawOptions& options,
+                    const std::filesystem::path& path, double pixels_per_m = kDefaultPixelsPerMetre);
+
 /// Records frames of a run into an MJPG video (AVI container).
 class VideoRecorder {
  public:
@@ -47,9 +51,12 @@ class VideoRecorder {
                 double pixels_per_m = kDefaultPixelsPerMetre / 2);
   ~VideoRecorder();
   void AddFrame(const World& world, const DrawOptions& options);
+  /// A frame of a snapshot of a run of `def`.
+  void AddFrame(const WorldDef& def, const Snapshot& snapshot, const DrawOptions& options);
   int frames() const;
 
  private:
+  void Write(const PngCanvas& canvas);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,0 +1,7 @@
+add_executable(arena-replay arena_replay.cpp)
+target_link_libraries(arena-replay PRIVATE arena::viewer arena::record arena::core arena::cli spdlog::spdlog)
+target_compile_definitions(arena-replay PRIVATE ARENA_WEB_DIR="${ARENA_WEB_DIR}")
+if(ARENA_WITH_RENDER)
+  target_link_libraries(arena-replay PRIVATE arena::render)
+  target_compile_definitions(arena-replay PRIVATE ARENA_HAVE_RENDER)
+endif()
