@@ -147,10 +147,19 @@
         ctx.stroke();
       }
     }
+    // the estimates, under the robots: magenta rings where the position sensors put them
+    ctx.strokeStyle = "rgba(255,0,255,0.8)";
+    ctx.lineWidth = 1;
+    for (const r of f.robots) {
+      const e = arena.worldToScreen(r[3], r[4]);
+      ctx.beginPath();
+      ctx.arc(e[0], e[1], Math.max(2, 0.15 * v.scale), 0, 2 * Math.PI);
+      ctx.stroke();
+    }
     // robots: squares with a heading line; yellow loaded, grey broken, red outline when stalled
     const half = 0.5 * m.footprint_m, drawn = [];
     f.robots.forEach((r, i) => {
-      const [x, y, a, ex, ey, , flags] = r;
+      const [x, y, a, , , , flags] = r;
       const c = Math.cos(a), s = Math.sin(a);
       ctx.fillStyle = flags & FLAG_BROKEN ? "rgb(120,120,120)" : flags & FLAG_LOADED ? "rgb(250,210,40)" : "rgb(40,180,230)";
       ctx.strokeStyle = flags & FLAG_STALLED ? "rgb(255,60,60)" : i === arena.selected ? "rgb(255,0,255)" : "#fff";
@@ -167,13 +176,6 @@
       ctx.lineWidth = 1.5;
       ctx.beginPath();
       line(x, y, x + 1.6 * half * c, y + 1.6 * half * s);
-      ctx.stroke();
-      // the estimate: a small magenta ring where the position sensor puts the robot
-      const e = arena.worldToScreen(ex, ey);
-      ctx.strokeStyle = "rgba(255,0,255,0.7)";
-      ctx.lineWidth = 1;
-      ctx.beginPath();
-      ctx.arc(e[0], e[1], Math.max(2, 0.15 * v.scale), 0, 2 * Math.PI);
       ctx.stroke();
       drawn.push([x, y, a]);
     });

@@ -64,7 +64,8 @@ Server::Impl::Impl(WorldDef def, ServerOptions options, ServerHooks h)
   crumb_socket.bind(udp::endpoint(asio::ip::address_v4::any(), opt.crumb_port));
   crumb_port = crumb_socket.local_endpoint().port();
   if (ViewerHub::Wanted(opt))
-    viewers = std::make_unique<ViewerHub>(io, world, registry, opt, [this](bool p, double s) { return SetPace(p, s); });
+    viewers = std::make_unique<ViewerHub>(
+        io, world, registry, opt, [this] { return LiveCrumbs(); }, [this](bool p, double s) { return SetPace(p, s); });
 }
 
 void Server::Impl::Begin() {
@@ -92,7 +93,7 @@ void Server::Impl::StartTicks() {
   run_start = Clock::now();
   spdlog::info("run {} starts: {} robots, {} claimed, {} mode", opt.run_id, world.robot_count(),
                registry.ClaimedCount(), protocol::ToString(opt.mode));
-  if (viewers) viewers->AfterTick([this] { return LiveCrumbs(); });
+  if (viewers) viewers->AfterTick();
   Publish();
   if (opt.mode == Mode::kLockstep)
     AwaitDemands();
@@ -135,7 +136,7 @@ void Server::Impl::StepAndPublish() {
   // a datagram announced this tick stays fetchable for a while even with a very short crumb lifetime
   relay.Expire(world.time_s(), std::max(opt.crumb_lifetime_s, 10 * world.def().physics.tick_s));
   if (hooks.on_tick) hooks.on_tick(world, LiveCrumbs());
-  if (viewers) viewers->AfterTick([this] { return LiveCrumbs(); });
+  if (viewers) viewers->AfterTick();
   // end conditions
   const auto& task = world.task();
   if (task.first_goal_s && !deliveries_at_first_goal) deliveries_at_first_goal = task.deliveries;
@@ -210,7 +211,7 @@ void Server::Impl::End(const std::string& reason) {
     spdlog::error("final picture: {}", e.what());
   }
   WriteOutputs();
-  if (viewers) viewers->End(reason, LiveCrumbs());
+  if (viewers) viewers->End(reason);
   // give the sessions a moment to flush their last lines, then stop
   linger_timer.expires_after(std::chrono::seconds(1));
   linger_timer.async_wait([this](boost::system::error_code) { io.stop(); });

@@ -13,8 +13,13 @@ constexpr auto kFramePeriod = std::chrono::milliseconds(90);
 }  // namespace
 
 ViewerHub::ViewerHub(boost::asio::io_context& io, const World& world, const ConnectionRegistry& registry,
-                     const ServerOptions& opt, Pace pace)
-    : world_(world), registry_(registry), opt_(opt), pace_(std::move(pace)), speedup_(opt.speedup) {
+                     const ServerOptions& opt, Crumbs crumbs, Pace pace)
+    : world_(world),
+      registry_(registry),
+      opt_(opt),
+      crumbs_(std::move(crumbs)),
+      pace_(std::move(pace)),
+      speedup_(opt.speedup) {
   const RecordingInfo info{WorldName(world.def()), opt.run_id, std::string(protocol::ToString(opt.mode)), opt.seed};
   if (!opt.record_path.empty()) recording_ = std::make_unique<RecordingWriter>(opt.record_path, world.def(), info);
   if (opt.viewer_port >= 0) {
@@ -29,23 +34,22 @@ ViewerHub::ViewerHub(boost::asio::io_context& io, const World& world, const Conn
   }
 }
 
-void ViewerHub::AfterTick(const std::function<std::span<const CrumbMark>()>& crumbs) {
+void ViewerHub::AfterTick() {
   const auto now = std::chrono::steady_clock::now();
   const bool frame_due = viewer_ && viewer_->viewer_count() > 0 && now - last_frame_at_ >= kFramePeriod;
   if (!recording_ && !frame_due) return;
-  Snapshot snapshot = TakeSnapshot(world_, crumbs());
+  const Snapshot snapshot = TakeSnapshot(world_, crumbs_());
   if (recording_) recording_->Write(snapshot);
   if (frame_due) {
     last_frame_at_ = now;
     Stream(snapshot);
   }
-  last_ = std::move(snapshot);
 }
 
-void ViewerHub::End(const std::string& reason, std::span<const CrumbMark> crumbs) {
+void ViewerHub::End(const std::string& reason) {
   if (viewer_) {
     viewer_->StopAccepting();
-    Stream(TakeSnapshot(world_, crumbs));
+    Stream(TakeSnapshot(world_, crumbs_()));
     viewer_->Announce(nlohmann::json{{"type", "end"}, {"reason", reason}, {"tick", world_.tick()}}.dump());
     for (const ViewerStats& s : viewer_->stats())
       spdlog::info("viewer {}: {} frames sent, {} dropped, at most {} waiting", s.id, s.frames_sent, s.frames_dropped,
@@ -79,7 +83,7 @@ std::optional<std::string> ViewerHub::Command(const std::string& name, const nlo
   if (auto error = pace_(paused, speedup)) return error;
   paused_ = paused;
   speedup_ = speedup;
-  if (last_) Stream(*last_);
+  Stream(TakeSnapshot(world_, crumbs_()));  // the new pace shows at once, also while paused
   return std::nullopt;
 }
 

@@ -26,15 +26,18 @@ class ViewerHub {
   /// Whether the options ask for a viewer or a recording.
   static bool Wanted(const ServerOptions& opt) { return opt.viewer_port >= 0 || !opt.record_path.empty(); }
 
+  /// The crumbs alive now.
+  using Crumbs = std::function<std::span<const CrumbMark>()>;
+
   /// Opens the viewer's port and the recording as the options say; throws on a port in use or an
   /// unwritable file.
   ViewerHub(boost::asio::io_context& io, const World& world, const ConnectionRegistry& registry,
-            const ServerOptions& opt, Pace pace);
+            const ServerOptions& opt, Crumbs crumbs, Pace pace);
 
   /// After every tick (and once before the first): records it, and streams it when a frame is due.
-  void AfterTick(const std::function<std::span<const CrumbMark>()>& crumbs);
+  void AfterTick();
   /// At the end: the last frame, the end message to the viewers, the recording's end line.
-  void End(const std::string& reason, std::span<const CrumbMark> crumbs);
+  void End(const std::string& reason);
 
   /// The viewer's address, empty without one.
   std::string url() const { return viewer_ ? viewer_->url() : std::string(); }
@@ -47,12 +50,12 @@ class ViewerHub {
   const World& world_;
   const ConnectionRegistry& registry_;
   const ServerOptions& opt_;
+  Crumbs crumbs_;
   Pace pace_;
   bool paused_ = false;
   double speedup_;
   std::unique_ptr<ViewerServer> viewer_;
   std::unique_ptr<RecordingWriter> recording_;
-  std::optional<Snapshot> last_;  // the latest tick streamed, for a frame after a pace change
   std::chrono::steady_clock::time_point last_frame_at_{};
 };
 

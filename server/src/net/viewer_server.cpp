@@ -52,6 +52,7 @@ class ViewerServer::Viewer : public std::enable_shared_from_this<Viewer> {
     timeouts.idle_timeout = kViewerIdleTimeout;
     ws_.set_option(timeouts);
     ws_.read_message_max(kMaxCommandBytes);
+    ws_.auto_fragment(false);  // a frame goes out as one message, not in 4 kB pieces
     ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) {
       if (ec) return self->Gone(ec.message());
       self->owner_.viewers_[self->stats_.id] = self;
