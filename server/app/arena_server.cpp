@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 65535));
   app.add_option("--viewer-host", opt.viewer_host, "the viewer's listen address (loopback by default)");
   app.add_flag("--viewer-control", opt.viewer_control, "viewers may pause and set the speed of a realtime run");
-  app.add_option("--viewer-web", opt.viewer_web_dir, "folder of the viewer's page files")->check(CLI::ExistingDirectory);
+  app.add_option("--viewer-web", opt.viewer_web_dir, "folder of the viewer's page files")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--record", opt.record_path, "record every tick to this file (gzip JSON Lines, docs/recording.md)");
   arena::cli::AddStandardOptions(app, "arena-server", log_level);
   CLI11_PARSE(app, argc, argv);
@@ -82,8 +83,8 @@ int main(int argc, char** argv) {
 #endif
     arena::net::Server server(std::move(def), opt, hooks);
     std::cout << "arena-server listening tcp=" << opt.host << ":" << server.tcp_port() << " udp=" << server.udp_port()
-              << " run=" << server.run_id()
-              << (server.viewer_url().empty() ? "" : " viewer=" + server.viewer_url()) << std::endl;
+              << " run=" << server.run_id() << (server.viewer_url().empty() ? "" : " viewer=" + server.viewer_url())
+              << std::endl;
     const std::string reason = server.Run();
     spdlog::info("done: {}", reason);
   } catch (const arena::LoadError& e) {

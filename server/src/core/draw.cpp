@@ -68,9 +68,7 @@ std::string Caption(const WorldDef& def, double time_s, int deliveries) {
 }
 }  // namespace
 
-std::string FinalCaption(const World& world) {
-  return Caption(world.def(), world.time_s(), world.task().deliveries);
-}
+std::string FinalCaption(const World& world) { return Caption(world.def(), world.time_s(), world.task().deliveries); }
 
 std::string FinalCaption(const WorldDef& def, const Snapshot& snapshot) {
   return Caption(def, snapshot.time_s, snapshot.deliveries);

@@ -82,6 +82,7 @@ struct Server::Impl : SessionHost {
   boost::asio::ip::udp::endpoint udp_sender;
   std::array<char, 65536> udp_buffer;
   uint16_t crumb_port = 0;  // the bound UDP port (kept: the socket closes at the end)
+
   std::unique_ptr<ViewerHub> viewers;  // browser viewer and recording, when asked for
   std::optional<std::string> SetPace(bool paused, double speedup);
 };

@@ -42,8 +42,8 @@ std::string EncodeViewerFrame(const Snapshot& s, const json& status) {
   for (size_t i = 0; i < s.robots.size(); ++i) {
     const RobotSnapshot& r = s.robots[i];
     out += i ? ",[" : "[";
-    for (double v : {r.position_m.x(), r.position_m.y(), r.angle_rad, r.estimate_m.x(), r.estimate_m.y(),
-                     r.estimate_rad}) {
+    for (double v :
+         {r.position_m.x(), r.position_m.y(), r.angle_rad, r.estimate_m.x(), r.estimate_m.y(), r.estimate_rad}) {
       Num(out, v);
       out += ',';
     }

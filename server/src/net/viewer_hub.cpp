@@ -38,11 +38,19 @@ void ViewerHub::AfterTick() {
   const auto now = std::chrono::steady_clock::now();
   const bool frame_due = viewer_ && viewer_->viewer_count() > 0 && now - last_frame_at_ >= kFramePeriod;
   if (!recording_ && !frame_due) return;
-  const Snapshot snapshot = TakeSnapshot(world_, crumbs_());
-  if (recording_) recording_->Write(snapshot);
+  Snapshot snapshot = TakeSnapshot(world_, crumbs_());
   if (frame_due) {
     last_frame_at_ = now;
     Stream(snapshot);
+  }
+  if (recording_) {
+    try {
+      recording_->Write(std::move(snapshot));
+    } catch (const std::exception& e) {
+      // the run goes on without its recording
+      spdlog::error("recording stopped: {}", e.what());
+      recording_.reset();
+    }
   }
 }
 

@@ -150,7 +150,8 @@ class ViewerServer::Viewer : public std::enable_shared_from_this<Viewer> {
     if (!valid) return Fail("sent a bad command '" + name.substr(0, 32) + "'");
     std::optional<std::string> error = owner_.handlers_.command ? owner_.handlers_.command(name, value)
                                                                 : std::optional<std::string>("read-only viewer");
-    if (error) Push(std::make_shared<const std::string>(json{{"type", "error"}, {"message", *error}}.dump()), Kind::kOther);
+    if (error)
+      Push(std::make_shared<const std::string>(json{{"type", "error"}, {"message", *error}}.dump()), Kind::kOther);
   }
 
   void Fail(const std::string& reason) {

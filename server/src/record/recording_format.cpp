@@ -34,7 +34,8 @@ using nlohmann::json;
 json RecordingHeaderJson(const WorldDef& def, const RecordingInfo& info) {
   json zones = json::array();
   for (const ZoneDef& z : def.zones)
-    zones.push_back({{"name", z.name}, {"rect", {z.rect.min_m.x(), z.rect.min_m.y(), z.rect.max_m.x(), z.rect.max_m.y()}}});
+    zones.push_back(
+        {{"name", z.name}, {"rect", {z.rect.min_m.x(), z.rect.min_m.y(), z.rect.max_m.x(), z.rect.max_m.y()}}});
   const OccupancyGrid& g = def.grid;
   return {{"format", record::kFormatName},
           {"version", kRecordingVersion},

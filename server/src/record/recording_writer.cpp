@@ -17,6 +17,9 @@ namespace {
 
 gzFile Gz(void* p) { return static_cast<gzFile>(p); }
 
+// how long the writer thread lets ticks gather before it writes them
+constexpr auto kBatchWait = std::chrono::milliseconds(20);
+
 // shortest text that reads back as the same double (fmt's round-trip formatting)
 void Num(std::string& out, double v) { fmt::format_to(std::back_inserter(out), "{}", v); }
 
@@ -35,24 +38,88 @@ RecordingWriter::RecordingWriter(const std::filesystem::path& path, const WorldD
     throw std::runtime_error(path.string() + ": cannot open a gzip stream");
   }
   gzbuffer(Gz(gz_), 1 << 17);
-  Put(RecordingHeaderJson(def, info).dump());
+  try {
+    Put(RecordingHeaderJson(def, info).dump());
+  } catch (...) {
+    Finish();
+    throw;
+  }
   gzflush(Gz(gz_), Z_SYNC_FLUSH);
   last_flush_ = std::chrono::steady_clock::now();
+  thread_ = std::thread([this] { Run(); });
 }
 
-RecordingWriter::~RecordingWriter() { Finish(); }
+RecordingWriter::~RecordingWriter() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  Finish();
+}
+
+void RecordingWriter::Write(Snapshot snapshot) {
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [this] { return queue_.size() < kMaxQueued || !error_.empty(); });
+  if (!error_.empty()) throw std::runtime_error(error_);
+  queue_.push_back(std::move(snapshot));
+  // the writer wakes by itself every kBatchWait; a wake-up per tick would cost the run more
+  if (queue_.size() == kMaxQueued / 2) changed_.notify_all();
+}
+
+void RecordingWriter::Close(const std::string& end_reason) {
+  {
+    std::lock_guard lock(mutex_);
+    end_reason_ = end_reason;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  Finish();
+  if (!error_.empty()) throw std::runtime_error(error_);
+}
+
+void RecordingWriter::Run() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    changed_.wait_for(lock, kBatchWait, [this] { return queue_.size() >= kMaxQueued / 2 || end_reason_ || stop_; });
+    std::deque<Snapshot> batch;
+    batch.swap(queue_);
+    const std::optional<std::string> end = end_reason_;
+    const bool stop = stop_;
+    lock.unlock();
+    changed_.notify_all();
+    try {
+      for (const Snapshot& s : batch) Format(s);
+      if (end) Put(nlohmann::json{{"end", *end}, {"ticks", ticks_written_}}.dump());
+      // a killed run keeps everything up to the last flush
+      const auto now = std::chrono::steady_clock::now();
+      if (!end && now - last_flush_ >= std::chrono::seconds(1)) {
+        gzflush(Gz(gz_), Z_SYNC_FLUSH);
+        last_flush_ = now;
+      }
+    } catch (const std::exception& e) {
+      lock.lock();
+      error_ = e.what();
+      changed_.notify_all();
+      return;
+    }
+    lock.lock();
+    if ((end || stop) && queue_.empty()) return;
+  }
+}
 
 void RecordingWriter::Put(const std::string& line) {
   if (!gz_) return;
   if (gzwrite(Gz(gz_), line.data(), unsigned(line.size())) != int(line.size()) || gzputc(Gz(gz_), '\n') < 0) {
     int err = 0;
     const char* message = gzerror(Gz(gz_), &err);
-    throw std::runtime_error(path_.string() + ": cannot write recording: " +
-                             (err == Z_ERRNO ? std::strerror(errno) : message));
+    throw std::runtime_error(path_.string() +
+                             ": cannot write recording: " + (err == Z_ERRNO ? std::strerror(errno) : message));
   }
 }
 
-void RecordingWriter::Write(const Snapshot& s) {
+void RecordingWriter::Format(const Snapshot& s) {
   // {"k":tick,"r":[[x,y,a,ex,ey,eh,speed,turn,flags,deliveries],...],"cd":[i,...],"ca":[[x,y,h],...],
   //  "d":deliveries,"fg":first_goal_s,"fr":first_goal_robot}
   line_.clear();
@@ -100,18 +167,6 @@ void RecordingWriter::Write(const Snapshot& s) {
   Put(line_);
   crumbs_ = s.crumbs;
   ++ticks_written_;
-  // a killed run keeps everything up to the last flush
-  const auto now = std::chrono::steady_clock::now();
-  if (now - last_flush_ >= std::chrono::seconds(1)) {
-    gzflush(Gz(gz_), Z_SYNC_FLUSH);
-    last_flush_ = now;
-  }
-}
-
-void RecordingWriter::Close(const std::string& end_reason) {
-  if (!gz_) return;
-  Put(nlohmann::json{{"end", end_reason}, {"ticks", ticks_written_}}.dump());
-  Finish();
 }
 
 void RecordingWriter::Finish() {

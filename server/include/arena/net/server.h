@@ -40,11 +40,11 @@ struct ServerOptions {
   size_t max_unsent_bytes = size_t(4) << 20;
   double rate_per_robot_hz = 100.0;
   double join_timeout_s = 10.0;
-  int viewer_port = -1;                    ///< browser viewer's HTTP/WebSocket port (docs/viewer.md); -1 = none, 0 = any
+  int viewer_port = -1;                   ///< browser viewer's HTTP/WebSocket port (docs/viewer.md); -1 = none, 0 = any
   std::string viewer_host = "127.0.0.1";  ///< the viewer's listen address: loopback unless told otherwise
-  bool viewer_control = false;             ///< viewers may pause and change the speed of a realtime run
-  std::string viewer_web_dir;              ///< the page's files (server/web)
-  std::string record_path;                 ///< recording of every tick (docs/recording.md); empty = none
+  bool viewer_control = false;            ///< viewers may pause and change the speed of a realtime run
+  std::string viewer_web_dir;             ///< the page's files (server/web)
+  std::string record_path;                ///< recording of every tick (docs/recording.md); empty = none
 };
 
 /// Pictures are drawn by the caller (arena::render stays out of arena::net): called with the

@@ -24,10 +24,10 @@ std::string EncodeViewerFrame(const Snapshot& snapshot, const nlohmann::json& st
 struct RobotDetail {
   int robot = 0;
   int64_t tick = 0;
-  std::string controller;                     ///< name given in join, empty when unclaimed
+  std::string controller;                                 ///< name given in join, empty when unclaimed
   const std::map<std::string, double>* report = nullptr;  ///< the controller's reported values
-  const SensorReading* reading = nullptr;     ///< null in a replay: recordings hold no readings
-  bool laser = false;                         ///< the robot carries a laser
+  const SensorReading* reading = nullptr;                 ///< null in a replay: recordings hold no readings
+  bool laser = false;                                     ///< the robot carries a laser
 };
 
 /// The detail message of a selected robot.

@@ -4,13 +4,16 @@
 // alive, then an end line. Written as the run goes and flushed every second, so a killed run
 // leaves a readable prefix; read back into the snapshots the run had.
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "arena/core/snapshot.h"
 #include "arena/core/world_def.h"
@@ -28,33 +31,47 @@ struct RecordingInfo {
   uint64_t seed = 0;
 };
 
+/// Writes a recording on a thread of its own, so that the simulation's thread only hands over
+/// snapshots; the lines are formatted, compressed and flushed (every second) there.
 class RecordingWriter {
  public:
   /// Creates the file and writes the header; throws std::runtime_error naming the file.
   RecordingWriter(const std::filesystem::path& path, const WorldDef& def, const RecordingInfo& info);
-  /// Closes the file without an end line if Close() was not called.
+  /// Stops the writer thread and closes the file, without an end line if Close() was not called.
   ~RecordingWriter();
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
-  /// Appends one tick; flushes when a second of wall time has passed since the last flush.
-  void Write(const Snapshot& snapshot);
-  /// Writes the end line, closes the file and fsyncs it.
+  /// Queues one tick; waits while kMaxQueued ticks are queued (the disk is slower than the run).
+  /// Throws std::runtime_error naming the file once writing has failed.
+  void Write(Snapshot snapshot);
+  /// Writes the end line, closes the file and fsyncs it; throws as Write does.
   void Close(const std::string& end_reason);
 
-  int64_t ticks_written() const { return ticks_written_; }
+  static constexpr size_t kMaxQueued = 4096;
 
  private:
+  void Run();
   void Put(const std::string& line);
+  void Format(const Snapshot& s);
   void Finish();
 
   std::filesystem::path path_;
   void* gz_ = nullptr;  // gzFile, kept out of the header
   int fd_ = -1;
+  // shared with the writer thread
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Snapshot> queue_;
+  std::optional<std::string> end_reason_;
+  bool stop_ = false;
+  std::string error_;
+  // the writer thread's own
   std::string line_;
   std::vector<CrumbMark> crumbs_;  // the crumbs of the last tick written, to write only the change
   std::chrono::steady_clock::time_point last_flush_;
   int64_t ticks_written_ = 0;
+  std::thread thread_;
 };
 
 /// The header line of a recording of a run of `def`: format, version, run, map (as run lengths),
