@@ -246,7 +246,7 @@ class ViewerServer::HttpSession : public std::enable_shared_from_this<HttpSessio
 };
 
 ViewerServer::ViewerServer(asio::io_context& io, ViewerOptions options, Handlers handlers)
-    : io_(io), opt_(std::move(options)), handlers_(std::move(handlers)), acceptor_(io) {
+    : opt_(std::move(options)), handlers_(std::move(handlers)), acceptor_(io), retry_timer_(io) {
   // the page: every plain file of the web folder, read once
   static const std::regex kPlainName("[A-Za-z0-9_-][A-Za-z0-9_.-]*");
   std::error_code ec;
@@ -303,6 +303,7 @@ void ViewerServer::Announce(const std::string& message) {
 void ViewerServer::StopAccepting() {
   boost::system::error_code ec;
   acceptor_.close(ec);
+  retry_timer_.cancel();
 }
 
 std::vector<ViewerStats> ViewerServer::stats() const {
@@ -314,7 +315,15 @@ std::vector<ViewerStats> ViewerServer::stats() const {
 void ViewerServer::Accept() {
   acceptor_.async_accept([this](boost::system::error_code ec, tcp::socket socket) {
     if (!acceptor_.is_open()) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(socket), *this)->Read();
+    if (ec) {
+      // e.g. out of descriptors: retrying at once would spin
+      retry_timer_.expires_after(std::chrono::milliseconds(100));
+      retry_timer_.async_wait([this](boost::system::error_code e) {
+        if (!e && acceptor_.is_open()) Accept();
+      });
+      return;
+    }
+    std::make_shared<HttpSession>(std::move(socket), *this)->Read();
     Accept();
   });
 }
