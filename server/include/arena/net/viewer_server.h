@@ -80,7 +80,7 @@ class ViewerServer {
   ViewerOptions opt_;
   Handlers handlers_;
   boost::asio::ip::tcp::acceptor acceptor_;
-  boost::asio::steady_timer retry_timer_;  // out of descriptors: accept again a little later
+  boost::asio::steady_timer retry_timer_;                             // out of descriptors: accept again a little later
   std::map<std::string, std::pair<std::string, std::string>> files_;  // URL path -> (content type, body)
   std::string map_;
   std::shared_ptr<const std::string> last_frame_;
