@@ -97,7 +97,8 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   double window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
   double start_timeout = 60.0;
-  bool quiet = false, video = false;
+  bool quiet = false, video = false, no_record = false, viewer_control = false;
+  std::optional<int> viewer_port;
   std::vector<std::string> customs_text, controller_args;
   app.add_option("--world", world, "world file")->check(CLI::ExistingFile)->capture_default_str();
   app.add_option("--controller", controller, "random, directed or ant")
@@ -145,6 +146,10 @@ int main(int argc, char** argv) {
     app.add_option_function<std::string>(
         std::string("--") + key, [&sections, key](const std::string& yaml) { sections[key] = yaml; },
         std::string("replace the world file's ") + key + " section by this YAML (README)");
+  app.add_flag("--no-record", no_record, "do not record the run into DIR/recording.jsonl.gz (docs/recording.md)");
+  app.add_option("--viewer", viewer_port, "serve the browser viewer on this port (0 picks a free one)")
+      ->check(CLI::Range(0, 65535));
+  app.add_flag("--viewer-control", viewer_control, "viewers may pause and set the speed of a realtime run");
   app.add_flag("--quiet", quiet, "no progress output");
   arena::cli::AddStandardOptions(app, "arena-trial", log_level);  // passed on to arena-server
   CLI11_PARSE(app, argc, argv);
@@ -232,6 +237,9 @@ int main(int argc, char** argv) {
   if (threads_option) server_args.insert(server_args.end(), {"--threads", std::to_string(*threads_option)});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
   for (const auto& [key, yaml] : sections) server_args.insert(server_args.end(), {"--" + key, yaml});
+  if (!no_record) server_args.insert(server_args.end(), {"--record", (out / "recording.jsonl.gz").string()});
+  if (viewer_port) server_args.insert(server_args.end(), {"--viewer", std::to_string(*viewer_port)});
+  if (viewer_control) server_args.push_back("--viewer-control");
   int failures = 0;
   std::vector<std::string> problems;
   json commands = json::array();
@@ -258,6 +266,8 @@ int main(int argc, char** argv) {
     }
     const std::string host_port = std::regex_replace(address, std::regex(R"(.*tcp=(\S+).*)"), "$1");
     const std::string controller_address = transport == "unix" ? "unix:" + unix_socket.string() : host_port;
+    if (std::smatch url; std::regex_search(address, url, std::regex(R"(viewer=(\S+))")))
+      std::cerr << "arena-trial: viewer " << url[1] << "\n";
 
     std::vector<std::unique_ptr<ChildProcess>> controllers;
     int index = 0;
