@@ -46,6 +46,9 @@ class Task:
     window_s: float
     time_limit_s: float
     experiments: tuple = field(default=(), compare=False, hash=False)
+    # more arena-trial arguments (robustness.py's disruptions); not in the key: a sweep that
+    # varies them keeps each setting in a results file of its own
+    extra_args: tuple = field(default=(), compare=False, hash=False)
 
     @property
     def key(self) -> tuple:
@@ -61,6 +64,7 @@ class Task:
     def to_json(self) -> str:
         d = dataclasses.asdict(self)
         d["experiments"] = list(self.experiments)
+        d["extra_args"] = list(self.extra_args)
         return json.dumps(d, sort_keys=True)
 
     @staticmethod
@@ -68,7 +72,8 @@ class Task:
         return Task(world=d["world"], controller=d["controller"], robots=int(d["robots"]),
                     noise_variance=norm_float(d["noise_variance"]), seed=int(d["seed"]),
                     window_s=norm_float(d["window_s"]), time_limit_s=norm_float(d["time_limit_s"]),
-                    experiments=tuple(d.get("experiments", ())))
+                    experiments=tuple(d.get("experiments", ())),
+                    extra_args=tuple(d.get("extra_args", ())))
 
 
 def task_key(d: dict) -> tuple:

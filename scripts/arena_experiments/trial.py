@@ -61,7 +61,7 @@ def trial_argv(task: Task, cmd: list[str], out_dir: str, repo_root: str = REPO_R
                   "--robots", str(task.robots), "--seed", str(task.seed), "--mode", "lockstep",
                   "--noise-variance", repr(float(task.noise_variance)), "--out", out_dir,
                   "--window", repr(float(task.window_s)),
-                  "--time-limit", repr(float(task.time_limit_s)), "--quiet"]
+                  "--time-limit", repr(float(task.time_limit_s)), "--quiet"] + list(task.extra_args)
 
 
 def set_pdeathsig(parent: int, signo: int = signal.SIGTERM) -> None:
