@@ -355,7 +355,7 @@ def figures(data, g, an, out) -> dict:
                                 color=COLORS[c], marker=MARKERS[c], ls=styles[n], capsize=3,
                                 label=f"{CONTROLLER_LABEL[c]}, {n} robots")
             ax.set_title(w)
-            ax.set_xlabel("share of the team failing in the first 60 s of the window, %")
+            ax.set_xlabel(f"share of the team failing in the first {g['spread_s']:g} s of the window, %")
             ax.set_xticks([0] + [int(round(100 * f)) for f in g["fail"]])
             ax.grid(alpha=0.3)
         axes[0].set_ylabel("units delivered in the window (mean ± sd)")
@@ -366,10 +366,10 @@ def figures(data, g, an, out) -> dict:
         fig, axes = _panels(g["worlds"])
         for ax, w in zip(axes, g["worlds"]):
             for c in g["controllers"]:
-                for cond, ls in (("none", ":"), ("door", "-")):
+                for cond, ls, dx in (("none", ":", -0.2), ("door", "-", 0.2)):
                     rs = [r for r in rows if r["world"] == w and r["condition"] == cond]
                     rs.sort(key=lambda r: r["robots"])
-                    ax.errorbar([r["robots"] for r in rs], [r[f"{c}_mean"] for r in rs],
+                    ax.errorbar([r["robots"] + dx for r in rs], [r[f"{c}_mean"] for r in rs],
                                 yerr=[0 if math.isnan(r[f"{c}_sd"]) else r[f"{c}_sd"] for r in rs],
                                 color=COLORS[c], marker=MARKERS[c], ls=ls, capsize=4,
                                 label=f"{CONTROLLER_LABEL[c]}, {'door closed' if cond == 'door' else 'no door'}")
@@ -403,7 +403,7 @@ def figures(data, g, an, out) -> dict:
                     if "directed" in g["controllers"]:
                         b = next(r for r in rows if r["world"] == w and r["robots"] == n and
                                  r["condition"] == "none")
-                        ax.axhline(b["directed_mean"], color=colors[n], ls=":", lw=1,
+                        ax.axhline(b["directed_mean"], color=COLORS["directed"], ls=styles[n], lw=1,
                                    label=f"Directed, {n} robots (no crumbs)")
                 if fam == "range":
                     ticks = sorted(g["range"]) + [2 * max(g["range"])]
@@ -416,6 +416,7 @@ def figures(data, g, an, out) -> dict:
                 ax.set_title(w)
                 ax.grid(alpha=0.3)
             axes[i][0].set_ylabel("units delivered (mean ± sd)")
+        fig.subplots_adjust(hspace=0.45)
         _legend_below(fig, axes[0][0])
         fig.suptitle("Robustness (c): Ant's success vs the radio on the crumb channel")
         paths["radio"] = _save(fig, fdir, "robust_radio")
@@ -452,7 +453,8 @@ def report(data, g, an, figs, out, wall) -> str:
          f"α = {ALPHA}), on the deliveries and on the retention (per seed, disturbed deliveries "
          "over the first pass's; seeds whose first pass delivered nothing left out).", ""]
     head = ["world", "robots", "condition"] + [f"{c} mean ± sd (kept)" for c in ctl] + \
-        ["Ant vs Dir deliveries", "p", "retention Ant / Dir", "p", "verdict"]
+        ["Ant vs Dir deliveries", "p", "retention Ant / Dir", "p (radio: Ant vs its first pass)",
+         "verdict"]
     L += ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
     for r in rows:
         cells = [r["world"], str(r["robots"]), r["condition"]]
@@ -506,13 +508,16 @@ def verdicts(rows, g) -> list[str]:
                 tally[r.get("kept_verdict", "n/a")] = tally.get(r.get("kept_verdict", "n/a"), 0) + 1
             ka = [r["kept_ant"] for r in rs if "kept_ant" in r and not math.isnan(r["kept_ant"])]
             kd = [r["kept_dir"] for r in rs if "kept_dir" in r and not math.isnan(r["kept_dir"])]
-            overall = max(tally, key=tally.get)
+            top = max(tally.values())
+            leaders = [k for k, v in tally.items() if v == top]
+            overall = leaders[0] if len(leaders) == 1 else "split: " + " / ".join(sorted(leaders))
             out.append(f"- **{what}**: over {len(rs)} cells, Ant keeps on average "
                        f"{_f(100 * np.mean(ka) if ka else math.nan, 0)} % of its first pass's "
                        f"deliveries, Directed {_f(100 * np.mean(kd) if kd else math.nan, 0)} %; "
                        "retention test: " + ", ".join(f"{v} in {k}" for v, k in
                                                       sorted(tally.items(), key=lambda x: -x[1]))
-                       + f" → **{overall}**" + (" (in most cells)" if tally[overall] < len(rs) else ""))
+                       + f" → **{overall}**" + (" (in most cells)" if len(leaders) == 1 and
+                                                top < len(rs) else ""))
         else:
             falls = sum(1 for r in rs if r.get("ant_vs_base_verdict") == "Ant falls")
             kept = [r["ant_kept"] for r in rs if not math.isnan(r["ant_kept"])]
