@@ -71,6 +71,10 @@ def grid_of(a) -> dict:
     if a.robots:
         g["robots"] = tuple(int(x) for x in a.robots.split(",") if x.strip())
     g["conditions"] = tuple(x.strip() for x in (a.conditions or "failures,door,radio").split(","))
+    bad = set(g["conditions"]) - {"failures", "door", "radio"}
+    if bad:
+        raise SystemExit(f"robustness: unknown --conditions {sorted(bad)}; choose from "
+                         "failures, door, radio")
     g["quick"] = bool(a.quick)
     return g
 
@@ -372,7 +376,8 @@ def figures(data, g, an, out) -> dict:
                     ax.errorbar([r["robots"] + dx for r in rs], [r[f"{c}_mean"] for r in rs],
                                 yerr=[0 if math.isnan(r[f"{c}_sd"]) else r[f"{c}_sd"] for r in rs],
                                 color=COLORS[c], marker=MARKERS[c], ls=ls, capsize=4,
-                                label=f"{CONTROLLER_LABEL[c]}, {'door closed' if cond == 'door' else 'no door'}")
+                                label=f"{CONTROLLER_LABEL[c]}, "
+                                      f"{'door closed' if cond == 'door' else 'no door'}")
             ax.set_title(w)
             ax.set_xlabel("robots")
             ax.set_xticks(sorted(g["robots"]))

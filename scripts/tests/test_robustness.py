@@ -109,7 +109,8 @@ def test_the_report_holds_what_the_results_files_give(quick_run):
     directed = [fail[("directed", s)]["deliveries"] for s in (1, 2)]
     cm = compare(ant, directed)
     assert cell["ant_mean"] == pytest.approx(cm.mean1) and cell["directed_mean"] == pytest.approx(cm.mean2)
-    assert (cell["deliv_p"] is None and math.isnan(cm.ttest.p)) or cell["deliv_p"] == pytest.approx(cm.ttest.p)
+    assert (cell["deliv_p"] is None and math.isnan(cm.ttest.p)) or \
+        cell["deliv_p"] == pytest.approx(cm.ttest.p)
     bd = sum(base[("directed", s)]["deliveries"] for s in (1, 2))
     if bd:
         assert cell["directed_kept"] == pytest.approx(sum(directed) / bd)
