@@ -168,8 +168,7 @@ int main(int argc, char** argv) {
     // the reference client libraries take a tick's due datagrams once per process, and with the
     // radio model each robot has its own due list (README: radio model)
     if (def.radio.on() && per_process > 1) {
-      std::cerr << "arena-trial: the radio model is on: one robot per controller process, not " << per_process
-                << "\n";
+      std::cerr << "arena-trial: the radio model is on: one robot per controller process, not " << per_process << "\n";
       per_process = 1;
     }
   } catch (const std::exception& e) {

@@ -13,9 +13,9 @@
 #include "arena/core/error.h"
 #include "arena/core/ranger.h"
 #include "arena/core/sensor_unit.h"
+#include "arena/core/worker_pool.h"
 #include "failures.h"
 #include "map_events.h"
-#include "arena/core/worker_pool.h"
 
 namespace arena {
 

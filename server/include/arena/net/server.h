@@ -41,7 +41,7 @@ struct ServerOptions {
   double rate_per_robot_hz = 100.0;
   double join_timeout_s = 10.0;
   std::string unix_path;  ///< also listen on this Unix-domain socket (replacing a stale file); empty = TCP only
-  int viewer_port = -1;                   ///< browser viewer's HTTP/WebSocket port (docs/viewer.md); -1 = none, 0 = any
+  int viewer_port = -1;   ///< browser viewer's HTTP/WebSocket port (docs/viewer.md); -1 = none, 0 = any
   std::string viewer_host = "127.0.0.1";  ///< the viewer's listen address: loopback unless told otherwise
   bool viewer_control = false;            ///< viewers may pause and change the speed of a realtime run
   std::string viewer_web_dir;             ///< the page's files (server/web)
