@@ -35,7 +35,10 @@ int main(int argc, char** argv) {
   app.add_option("--wait-for", opt.wait_for, "start once this many robots are claimed (-1: all)");
   app.add_option("--start-timeout", opt.start_timeout_s, "start anyway after this many seconds");
   app.add_option("--max-connections", opt.max_connections, "cap on simultaneous connections");
-  app.add_option("--crumb-lifetime", opt.crumb_lifetime_s, "seconds a crumb is drawn after it was dropped");
+  app.add_option("--crumb-lifetime", opt.crumb_lifetime_s,
+                 "seconds a crumb is drawn after it reached the controllers (as their --crumb-lifetime)");
+  app.add_flag("--crumb-lifetime-from-drop", opt.crumb_lifetime_from_drop,
+               "draw a crumb for its lifetime after it was dropped (as --crumb-lifetime-from drop)");
   app.add_option("--run-id", opt.run_id, "run id carried by crumb datagrams (default: random)");
   app.add_option("--screenshot", screenshot, "write a PNG of the final state");
   app.add_option("--video", video, "write an MJPG video (AVI), one frame per tick");

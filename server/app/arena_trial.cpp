@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
   std::optional<int> robots_option;
   std::optional<double> noise_option;
   uint64_t seed = 1;
-  double window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
+  double window = 120.0, time_limit = 720.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
   double start_timeout = 60.0;
   bool quiet = false, video = false;
   std::vector<std::string> customs_text, controller_args;
@@ -110,7 +110,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", out_dir, "output directory")->capture_default_str();
   app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
-  app.add_option("--time-limit", time_limit, "simulated seconds at most, goal or not")->capture_default_str();
+  app.add_option("--time-limit", time_limit,
+                 "simulated seconds at most, goal or not (720: a first goal by 600 s completes its 120 s window)")
+      ->capture_default_str();
   app.add_option("--deadline", deadline, "lockstep: wall seconds a controller may take per tick")
       ->capture_default_str();
   app.add_option("--speedup", speedup, "realtime: simulated seconds per wall second")->capture_default_str();
@@ -191,6 +193,17 @@ int main(int argc, char** argv) {
   if (robots_option) server_args.insert(server_args.end(), {"--robots", std::to_string(*robots_option)});
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
+  // the pictures draw the crumbs the controllers hold: the server counts their lifetime as they do
+  for (size_t i = 0; i < controller_args.size(); ++i) {
+    const std::string& arg = controller_args[i];
+    const auto value = [&](const std::string& flag) -> std::optional<std::string> {
+      if (arg.rfind(flag + "=", 0) == 0) return arg.substr(flag.size() + 1);
+      if (arg == flag && i + 1 < controller_args.size()) return controller_args[i + 1];
+      return std::nullopt;
+    };
+    if (auto v = value("--crumb-lifetime")) server_args.insert(server_args.end(), {"--crumb-lifetime", *v});
+    if (auto v = value("--crumb-lifetime-from"); v && *v == "drop") server_args.push_back("--crumb-lifetime-from-drop");
+  }
   int failures = 0;
   std::vector<std::string> problems;
   json commands = json::array();

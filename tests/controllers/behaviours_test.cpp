@@ -70,6 +70,17 @@ TEST(SteerToAvoid, SteersAwayAndStops) {
   EXPECT_DOUBLE_EQ(c.turn_rate_radps, 0.2);
 }
 
+TEST(SteerToAvoid, StopsToSteerWhenAsked) {
+  MotionParams p;
+  p.steer_stop = true;
+  SteerToAvoid avoid(p);
+  Percept s = Clear();
+  s.sonar_m[5] = 1.0;
+  const Command c = avoid.Apply(s, {p.cruise_speed_mps, 0.0});
+  EXPECT_LT(c.turn_rate_radps, 0.0) << "still steers right";
+  EXPECT_DOUBLE_EQ(c.speed_mps, 0.0) << "but stands while it does";
+}
+
 TEST(RandomWalk, ForwardUntilAnObstacleThenTurnsToARandomHeading) {
   MotionParams p;
   RandomWalk walk(p, 7);

@@ -103,15 +103,23 @@ TEST(Directed, FrustrationLatchesRandomWalkWhenStuck) {
   EXPECT_EQ(c.stats().frustration_ticks, 30) << "3 s of RandomWalk";
 }
 
-TEST(Ant, AnnouncesAtMostTheNewestCrumbsOfALongTrip) {
+TEST(Ant, AnnouncesTheCrumbsOfTheLastSpanOfPathTime) {
   ControllerParams p;
-  p.ant.max_announced = 50;
+  p.ant.announce_span_s = 25.0;  // 25 s of path at 0.5 s per crumb: 50 crumbs
   Controller c(Kind::kAnt, p, 1);
   for (int t = 0; t < 1000; ++t) c.Step(Reading(t, 0.01 * t, 0, 0.0, false), {});  // 100 s: 200 crumbs
   const auto out = c.Step(Reading(1000, 10.0, 0, 0.0, true), {});
   ASSERT_EQ(out.announce.size(), 50u);
   EXPECT_DOUBLE_EQ(out.announce.back().time_s, 100.0) << "the newest are kept";
   EXPECT_DOUBLE_EQ(out.announce.front().time_s, 75.5);
+}
+
+TEST(Ant, AnnouncesTheCompletePrivateListWithoutASpan) {
+  ControllerParams p;
+  p.ant.announce_span_s = 0.0;
+  Controller c(Kind::kAnt, p, 1);
+  for (int t = 0; t < 1000; ++t) c.Step(Reading(t, 0.01 * t, 0, 0.0, false), {});
+  EXPECT_EQ(c.Step(Reading(1000, 10.0, 0, 0.0, true), {}).announce.size(), 201u);
 }
 
 }  // namespace

@@ -38,5 +38,19 @@ TEST(GlobalCrumbs, NearbyMeanAndExpiryAfterTwentySeconds) {
   EXPECT_FALSE(g.MeanHeadingNear(5.0, 5.0, 0.1));
 }
 
+TEST(GlobalCrumbs, LifetimeFromTheDrop) {
+  GlobalCrumbs g(20.0, /*from_drop=*/true);
+  // an old path (dropped at 0 s) arrives after a newer one (dropped at 10 s)
+  g.Add(std::vector<protocol::Crumb>{{5.0, 5.0, 1.0, 10.0}}, 12.0);
+  g.Add(std::vector<protocol::Crumb>{{1.0, 1.0, 2.0, 0.0}}, 15.0);
+  g.Expire(19.9);
+  EXPECT_EQ(g.Live().size(), 2u);
+  g.Expire(20.0);
+  EXPECT_FALSE(g.MeanHeadingNear(1.0, 1.0, 0.1)) << "20 s after it was dropped, though it arrived later";
+  EXPECT_TRUE(g.MeanHeadingNear(5.0, 5.0, 0.1));
+  ASSERT_EQ(g.Live().size(), 1u);
+  EXPECT_DOUBLE_EQ(g.Live()[0].time_s, 10.0);
+}
+
 }  // namespace
 }  // namespace arena::controllers

@@ -111,16 +111,23 @@ TEST(CrumbRelay, FetchAnswersWhatItHoldsWithinOneLine) {
   EXPECT_EQ(relay.stats().fetches, 1u);
 }
 
-TEST(CrumbRelay, LiveCrumbsEvaporateAfterTheirLifetime) {
+TEST(CrumbRelay, LiveCrumbsAreTheReceivedOnesForTheirLifetime) {
   CrumbRelay relay("r");
   relay.Announce(0, {Datagram("r", 0, 0, {{1, 1, 0, 0.0}, {2, 2, 0, 5.0}})});
+  EXPECT_TRUE(relay.LiveCrumbs(20.0).empty()) << "announced, not yet sent to the controllers";
+  relay.Published(10.0);
   relay.Announce(1, {Datagram("r", 1, 0, {{3, 3, 0.25, 10.0}})});
-  EXPECT_EQ(relay.LiveCrumbs(10.0, 20.0).size(), 3u);
-  const auto live = relay.LiveCrumbs(22.0, 20.0);
-  ASSERT_EQ(live.size(), 2u);
-  EXPECT_EQ(live[0].position_m.x(), 2.0);
-  EXPECT_EQ(live[1].heading_rad, 0.25);
-  EXPECT_TRUE(relay.LiveCrumbs(31.0, 20.0).empty());
+  relay.Published(12.0);
+  EXPECT_EQ(relay.LiveCrumbs(20.0).size(), 3u);
+  relay.Published(29.9);
+  EXPECT_EQ(relay.LiveCrumbs(20.0).size(), 3u) << "the lifetime counts from the receipt, not the drop";
+  EXPECT_EQ(relay.LiveCrumbs(20.0, true).size(), 1u) << "from the drop: only the crumb of 10 s lives at 29.9 s";
+  relay.Published(30.0);
+  const auto live = relay.LiveCrumbs(20.0);
+  ASSERT_EQ(live.size(), 1u);
+  EXPECT_EQ(live[0].heading_rad, 0.25);
+  relay.Published(32.0);
+  EXPECT_TRUE(relay.LiveCrumbs(20.0).empty());
 }
 
 TEST(CrumbRelay, DatagramsAreForgottenWithTheirCrumbs) {
@@ -146,7 +153,8 @@ TEST(CrumbRelay, AtItsCapTheOldestDatagramMakesRoom) {
   EXPECT_EQ(relay.stats().evicted, 2u);
   EXPECT_TRUE(relay.Fetch(std::vector<DatagramId>{{1, 1}}).items.empty());
   EXPECT_EQ(relay.Fetch(std::vector<DatagramId>{{1, 2}, {1, 4}}).items.size(), 2u);
-  const auto live = relay.LiveCrumbs(1e9, 20.0);
+  relay.Published(1e9);
+  const auto live = relay.LiveCrumbs(20.0);
   ASSERT_EQ(live.size(), 3u);
   EXPECT_EQ(live[0].position_m.x(), 2.0) << "drawn in arrival order";
 }

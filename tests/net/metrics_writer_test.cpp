@@ -53,6 +53,7 @@ TEST(MetricsWriter, TheDocumentSaysWhatHappened) {
   EXPECT_EQ(m["sessions"]["rate_limited"], 9);
   EXPECT_EQ(m["deliveries"], 0);
   EXPECT_TRUE(m["time_to_first_goal_s"].is_null());
+  EXPECT_EQ(m["window_complete"], false) << "no goal, so no window";
   const json& r0 = m["per_robot"][0];
   EXPECT_EQ(r0["controller"], "ant");
   EXPECT_EQ(r0["broken_tick"], 4);

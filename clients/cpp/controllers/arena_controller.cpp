@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--avoid-speed", m.avoid_speed_fraction, "SteerToAvoid: steer at this fraction of cruise speed")
       ->capture_default_str();
+  app.add_flag("--steer-stop", m.steer_stop, "SteerToAvoid: stop while steering (paper 5.1's words)");
   auto& f = p.frustration;
   app.add_option("--slow-speed", f.slow_speed_mps, "Frustration: speed counted as very low, m/s (ours)")
       ->capture_default_str();
@@ -58,10 +59,16 @@ int main(int argc, char** argv) {
   app.add_option("--crumb-radius", a.radius_m, "Ant: crumbs within this radius count, m (ours)")->capture_default_str();
   app.add_option("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")
       ->capture_default_str();
-  app.add_option("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")
+  std::string lifetime_from = "announce";
+  app.add_option("--crumb-lifetime-from", lifetime_from, "Ant: the lifetime counts from the announcement or the drop")
+      ->check(CLI::IsMember({"announce", "drop"}))
+      ->capture_default_str();
+  app.add_option("--announce-span", a.announce_span_s,
+                 "Ant: an announcement carries the last this many seconds of path; 0: all (ours)")
       ->capture_default_str();
   cli::AddStandardOptions(app, "arena-controller", log_level);
   CLI11_PARSE(app, argc, argv);
+  a.lifetime_from_drop = lifetime_from == "drop";
   cli::StartLogging("arena-controller", log_level);
   std::signal(SIGTERM, [](int) { g_stop = 1; });
   std::signal(SIGINT, [](int) { g_stop = 1; });

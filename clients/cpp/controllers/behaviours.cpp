@@ -41,7 +41,7 @@ Command SteerToAvoid::Apply(const Percept& s, Command c) const {
   if (left || right) {
     const bool turn_right = left && (!right || std::min(r[4], r[5]) < std::min(r[1], r[2]));
     c.turn_rate_radps = (turn_right ? -1.0 : 1.0) * p_.avoid_turn_radps;
-    c.speed_mps = std::max(c.speed_mps, p_.avoid_speed_fraction * p_.cruise_speed_mps);
+    c.speed_mps = p_.steer_stop ? 0.0 : std::max(c.speed_mps, p_.avoid_speed_fraction * p_.cruise_speed_mps);
   }
   if (r[3] < p_.stop_range_m) c.speed_mps = 0.0;
   return c;

@@ -38,6 +38,7 @@ struct MotionParams {
   double stop_range_m = 0.8;            ///< SteerToAvoid: stop for an obstacle this close in front
   double avoid_turn_radps = 2.5;        ///< SteerToAvoid: turn rate away from an obstacle
   double avoid_speed_fraction = 0.5;    ///< SteerToAvoid: steer at this fraction of cruise speed
+  bool steer_stop = false;              ///< SteerToAvoid: stop while steering (the paper's words, 5.1)
 };
 
 /// RandomWalk: if there is an obstacle nearby, turn (in place) to a random heading;

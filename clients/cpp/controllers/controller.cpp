@@ -1,5 +1,6 @@
 #include "controller.h"
 
+#include <algorithm>
 #include <numbers>
 #include <stdexcept>
 
@@ -19,7 +20,7 @@ Controller::Controller(Kind kind, const ControllerParams& params, uint64_t seed)
       follow_(p_.motion),
       avoid_(p_.motion),
       frustration_(p_.frustration),
-      global_(p_.ant.lifetime_s) {}
+      global_(p_.ant.lifetime_s, p_.ant.lifetime_from_drop) {}
 
 Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector<protocol::CrumbDatagram>& received) {
   Output out;
@@ -53,8 +54,12 @@ Controller::Output Controller::Step(const protocol::Sensor& s, const std::vector
     }
     // on reaching the goal (loaded turns on) or home (loaded turns off): announce and clear
     if (was_loaded_ && *was_loaded_ != s.loaded && !private_.empty()) {
-      if (int(private_.size()) > p_.ant.max_announced)
-        private_.erase(private_.begin(), private_.end() - p_.ant.max_announced);
+      if (p_.ant.announce_span_s > 0) {  // the crumbs dropped within the span before now
+        const double oldest = s.time_s - p_.ant.announce_span_s + 1e-6;
+        private_.erase(private_.begin(),
+                       std::find_if(private_.begin(), private_.end(),
+                                    [oldest](const protocol::Crumb& c) { return c.time_s > oldest; }));
+      }
       out.announce = std::move(private_);
       private_.clear();
       ++stats_.announcements;

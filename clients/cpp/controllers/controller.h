@@ -25,9 +25,13 @@ struct AntParams {
   double crumb_interval_s = 0.5;  ///< drop a crumb this often (ours: the paper says "regular intervals")
   double radius_m = 2.0;          ///< crumbs within this of the position estimate count (ours)
   double lifetime_s = 20.0;       ///< a crumb lives this long on the global list (the paper's 20 s)
-  /// at most this many crumbs, the newest, go out in one announcement (ours: so that the
-  /// copies a lockstep demand carries fit in one 64 KB line; 600 crumbs = 300 s of path)
-  int max_announced = 600;
+  /// the lifetime counts from the crumb's arrival on the global list (the paper: it "stays on
+  /// the global crumb list"), or, with this set, from when it was dropped (its timestamp)
+  bool lifetime_from_drop = false;
+  /// an announcement carries the crumbs of the last this many seconds of path (ours: so that the
+  /// copies a lockstep demand carries fit in one 64 KB line; 300 s = 600 crumbs at 0.5 s);
+  /// 0: the complete private list, as the paper
+  double announce_span_s = 300.0;
 };
 
 struct ControllerParams {

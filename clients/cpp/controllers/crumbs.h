@@ -13,10 +13,11 @@ namespace arena::controllers {
 /// std::nullopt when there are none or they cancel out.
 std::optional<double> CircularMean(std::span<const double> headings_rad);
 
-/// The global crumb list: crumbs live `lifetime_s` after they were received.
+/// The global crumb list: crumbs live `lifetime_s` after they were received (or, from_drop,
+/// after they were dropped: their own timestamp).
 class GlobalCrumbs {
  public:
-  explicit GlobalCrumbs(double lifetime_s) : lifetime_s_(lifetime_s) {}
+  explicit GlobalCrumbs(double lifetime_s, bool from_drop = false) : lifetime_s_(lifetime_s), from_drop_(from_drop) {}
 
   /// Adds received crumbs at simulated time `now_s`.
   void Add(std::span<const protocol::Crumb> crumbs, double now_s);
@@ -29,12 +30,17 @@ class GlobalCrumbs {
 
   size_t size() const { return crumbs_.size(); }
 
+  /// The crumbs alive at the last Expire(), in order of arrival.
+  std::vector<protocol::Crumb> Live() const;
+
  private:
   struct Entry {
     protocol::Crumb crumb;
     double expires_s;
   };
   double lifetime_s_;
+  bool from_drop_;
+  double now_s_ = -1e300;      // the last Expire(): from_drop expiries are not in arrival order
   std::vector<Entry> crumbs_;  // in order of arrival, so expiry trims the front
   size_t first_live_ = 0;
 };

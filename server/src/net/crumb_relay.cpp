@@ -100,16 +100,35 @@ void CrumbRelay::Store(protocol::CrumbDatagram datagram) {
   for (const auto& c : datagram.crumbs) newest_s = std::max(newest_s, c.time_s);
   const auto arrival = arrivals_.insert(arrivals_.end(), id);
   const auto expiry = expiries_.emplace(newest_s, id);
-  store_.emplace(id, Kept{std::move(datagram), arrival, expiry});
+  store_.emplace(id, Kept{std::move(datagram), arrival, expiry, std::nullopt});
+  unpublished_.push_back(id);
 }
 
-std::span<const CrumbMark> CrumbRelay::LiveCrumbs(double now_s, double lifetime_s) {
-  // crumbs evaporate after their lifetime (paper, section 4)
-  const double oldest = now_s - lifetime_s;
+void CrumbRelay::Published(double now_s) {
+  published_s_ = now_s;
+  for (const auto& id : unpublished_) {
+    const auto it = store_.find(id);
+    if (it == store_.end() || it->second.received_s) continue;
+    it->second.received_s = now_s;
+    // kept as long as the controllers hold it
+    if (it->second.expiry->first < now_s) {
+      expiries_.erase(it->second.expiry);
+      it->second.expiry = expiries_.emplace(now_s, id);
+    }
+  }
+  unpublished_.clear();
+}
+
+std::span<const CrumbMark> CrumbRelay::LiveCrumbs(double lifetime_s, bool from_drop) {
+  // the controllers' rule (GlobalCrumbs): a crumb lives while its expiry is after now
+  const double now = published_s_;
   live_marks_.clear();
-  for (const auto& id : arrivals_)
-    for (const auto& c : store_.at(id).datagram.crumbs)
-      if (c.time_s >= oldest) live_marks_.push_back({Vec2(c.x_m, c.y_m), c.heading_rad});
+  for (const auto& id : arrivals_) {
+    const Kept& kept = store_.at(id);
+    if (!kept.received_s || (!from_drop && *kept.received_s + lifetime_s <= now)) continue;
+    for (const auto& c : kept.datagram.crumbs)
+      if (!from_drop || c.time_s + lifetime_s > now) live_marks_.push_back({Vec2(c.x_m, c.y_m), c.heading_rad});
+  }
   return live_marks_;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <list>
 #include <map>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -61,8 +62,14 @@ class CrumbRelay {
   /// As many of the requested datagrams as fit in one line; the client asks again for the rest.
   protocol::Datagrams Fetch(std::span<const protocol::DatagramId> ids);
 
-  /// The crumbs received within lifetime_s before now_s (paper, section 4); valid until the next call.
-  std::span<const CrumbMark> LiveCrumbs(double now_s, double lifetime_s);
+  /// Called as the sensor messages of time now_s go out: the datagrams stored since the last call
+  /// reach the controllers' global lists now.
+  void Published(double now_s);
+
+  /// The crumbs on the controllers' global lists after the last Published(): received, and not yet
+  /// lifetime_s old (counted from their receipt, or with from_drop from their drop; paper, section 4).
+  /// Valid until the next call.
+  std::span<const CrumbMark> LiveCrumbs(double lifetime_s, bool from_drop = false);
 
   size_t stored() const { return store_.size(); }
   const CrumbStats& stats() const { return stats_; }
@@ -75,14 +82,17 @@ class CrumbRelay {
     protocol::CrumbDatagram datagram;
     std::list<protocol::DatagramId>::iterator arrival;
     std::multimap<double, protocol::DatagramId>::iterator expiry;
+    std::optional<double> received_s;  // when the controllers got it (Published)
   };
   std::string run_id_;
   size_t max_stored_;
   std::string crumb_key_;
   double now_s_ = 0.0;
+  double published_s_ = -1e300;
+  std::vector<protocol::DatagramId> unpublished_;
   std::map<protocol::DatagramId, Kept> store_;
   std::list<protocol::DatagramId> arrivals_;              // oldest first: the order crumbs are drawn and evicted in
-  std::multimap<double, protocol::DatagramId> expiries_;  // newest of (crumb times, arrival) -> id
+  std::multimap<double, protocol::DatagramId> expiries_;  // newest of (crumb times, arrival, receipt) -> id
   std::set<protocol::DatagramId> announced_;
   std::vector<protocol::DatagramId> due_now_, due_next_;
   std::vector<CrumbMark> live_marks_;

@@ -86,6 +86,10 @@ json MetricsJson(const RunSummary& run) {
   m["first_goal_robot"] = task.first_goal_robot ? json(*task.first_goal_robot) : json(nullptr);
   // deliveries within the window after the first goal (paper, section 5.2.2)
   m["deliveries"] = task.first_goal_s ? task.deliveries - run.deliveries_at_first_goal.value_or(0) : 0;
+  // false when the run ended (time limit, shutdown) before the window after the first goal was over,
+  // or no robot reached the goal: then deliveries is not the paper's success score
+  m["window_complete"] = task.first_goal_s.has_value() && opt.goal_window_s >= 0 &&
+                         world.time_s() >= *task.first_goal_s + opt.goal_window_s - 1e-9;
   m["sessions"] = {{"refused_connections", run.refused_connections},
                    {"sensor_dropped", run.sessions.sensor_dropped},
                    {"errors_sent", run.sessions.errors_sent},

@@ -156,6 +156,7 @@ void Server::Impl::PrintProgress() {
 }
 
 void Server::Impl::Publish() {
+  relay.Published(world.time_s());  // the due datagrams reach the controllers' lists with these messages
   std::string line;
   for (auto& [id, session] : registry.sessions()) {
     if (!session->joined() || session->closed()) continue;
@@ -168,7 +169,9 @@ void Server::Impl::Publish() {
   }
 }
 
-std::span<const CrumbMark> Server::Impl::LiveCrumbs() { return relay.LiveCrumbs(world.time_s(), opt.crumb_lifetime_s); }
+std::span<const CrumbMark> Server::Impl::LiveCrumbs() {
+  return relay.LiveCrumbs(opt.crumb_lifetime_s, opt.crumb_lifetime_from_drop);
+}
 
 void Server::Impl::Break(int robot, const std::string& reason) {
   if (world.robot(robot).broken) return;

@@ -69,7 +69,10 @@ def build_parser() -> argparse.ArgumentParser:
     opt("--crumb-interval", a.crumb_interval_s, "Ant: seconds between dropped crumbs (ours)")
     opt("--crumb-radius", a.radius_m, "Ant: crumbs within this radius count, m (ours)")
     opt("--crumb-lifetime", a.lifetime_s, "Ant: seconds a crumb lives on the global list (paper: 20)")
-    opt("--max-announced", a.max_announced, "Ant: the newest this many crumbs go out per announcement (ours)")
+    ap.add_argument("--crumb-lifetime-from", default="announce", choices=["announce", "drop"],
+                    help="Ant: the lifetime counts from the announcement or the drop (default announce)")
+    opt("--announce-span", a.announce_span_s, "Ant: an announcement carries the last this many seconds of path; 0: all (ours)")
+    ap.add_argument("--steer-stop", action="store_true", help="SteerToAvoid: stop while steering (paper 5.1's words)")
     return ap
 
 
@@ -93,7 +96,9 @@ def params_from_args(args: argparse.Namespace) -> ControllerParams:
     a.crumb_interval_s = args.crumb_interval
     a.radius_m = args.crumb_radius
     a.lifetime_s = args.crumb_lifetime
-    a.max_announced = int(args.max_announced)
+    a.lifetime_from_drop = args.crumb_lifetime_from == "drop"
+    a.announce_span_s = args.announce_span
+    m.steer_stop = args.steer_stop
     return p
 
 

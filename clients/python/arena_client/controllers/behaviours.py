@@ -55,6 +55,7 @@ class MotionParams:
     stop_range_m: float = 0.8  # SteerToAvoid: stop for an obstacle this close in front
     avoid_turn_radps: float = 2.5  # SteerToAvoid: turn rate away from an obstacle
     avoid_speed_fraction: float = 0.5  # SteerToAvoid: steer at this fraction of cruise speed
+    steer_stop: bool = False  # SteerToAvoid: stop while steering (the paper's words, 5.1)
 
 
 def front_range(s: Percept) -> float:
@@ -128,7 +129,7 @@ class SteerToAvoid:
             turn_right = left and (not right or left_near < right_near)
             c.turn_rate_radps = (-1.0 if turn_right else 1.0) * p.avoid_turn_radps
             floor = p.avoid_speed_fraction * p.cruise_speed_mps
-            c.speed_mps = floor if c.speed_mps < floor else c.speed_mps  # std::max
+            c.speed_mps = 0.0 if p.steer_stop else floor if c.speed_mps < floor else c.speed_mps  # std::max
         if r[3] < p.stop_range_m:
             c.speed_mps = 0.0
         return c

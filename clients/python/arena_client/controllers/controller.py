@@ -44,9 +44,12 @@ class AntParams:
     crumb_interval_s: float = 0.5  # drop a crumb this often (ours: the paper says "regular intervals")
     radius_m: float = 2.0  # crumbs within this of the position estimate count (ours)
     lifetime_s: float = 20.0  # a crumb lives this long on the global list (the paper's 20 s)
-    # at most this many crumbs, the newest, go out in one announcement (ours: so that the copies a
-    # lockstep demand carries fit in one 64 KB line; 600 crumbs = 300 s of path)
-    max_announced: int = 600
+    # the lifetime counts from the crumb's arrival on the global list (the paper: it "stays on the global crumb
+    # list"), or, with this set, from when it was dropped (its timestamp)
+    lifetime_from_drop: bool = False
+    # an announcement carries the crumbs of the last this many seconds of path (ours: so that the copies a lockstep
+    # demand carries fit in one 64 KB line; 300 s = 600 crumbs at 0.5 s); 0: the complete private list, as the paper
+    announce_span_s: float = 300.0
 
 
 @dataclass
@@ -93,7 +96,7 @@ class Controller:
         self.follow = FollowHeading(params.motion)
         self.avoid = SteerToAvoid(params.motion)
         self.frustration = Frustration(params.frustration)
-        self.global_crumbs = GlobalCrumbs(params.ant.lifetime_s)
+        self.global_crumbs = GlobalCrumbs(params.ant.lifetime_s, params.ant.lifetime_from_drop)
         self.private: List[Crumb] = []
         self.last_drop_s: Optional[float] = None
         self.was_loaded: Optional[bool] = None
@@ -129,7 +132,9 @@ class Controller:
                 self.stats.crumbs_dropped += 1
             # on reaching the goal (loaded turns on) or home (loaded turns off): announce and clear
             if self.was_loaded is not None and self.was_loaded != s.loaded and self.private:
-                out.announce = self.private[-self.p.ant.max_announced:] if self.p.ant.max_announced > 0 else []
+                span = self.p.ant.announce_span_s
+                oldest = s.time_s - span + 1e-6
+                out.announce = [c for c in self.private if c.time_s > oldest] if span > 0 else self.private
                 self.private = []
                 self.stats.announcements += 1
                 self.stats.crumbs_announced += len(out.announce)

@@ -22,21 +22,28 @@ def circular_mean(headings_rad: Sequence[float]) -> Optional[float]:
 
 
 class GlobalCrumbs:
-    """The global crumb list: crumbs live `lifetime_s` (simulated seconds) after they were received."""
+    """The global crumb list: crumbs live `lifetime_s` (simulated seconds) after they were received (or, from_drop,
+    after they were dropped: their own timestamp)."""
 
-    def __init__(self, lifetime_s: float):
+    def __init__(self, lifetime_s: float, from_drop: bool = False):
         self.lifetime_s = lifetime_s
+        self.from_drop = from_drop
+        self._now_s = -1e300  # the last expire(): from_drop expiries are not in arrival order
         self._crumbs: List[Tuple[Crumb, float]] = []  # (crumb, expires_s), in order of arrival
         self._first_live = 0
 
     def add(self, crumbs: Iterable[Crumb], now_s: float) -> None:
         """Adds received crumbs at simulated time `now_s`."""
+        if self.from_drop:
+            self._crumbs.extend((c, c.time_s + self.lifetime_s) for c in crumbs)
+            return
         expires = now_s + self.lifetime_s
         for c in crumbs:
             self._crumbs.append((c, expires))
 
     def expire(self, now_s: float) -> None:
         """Drops the crumbs older than the lifetime."""
+        self._now_s = now_s
         crumbs = self._crumbs
         while self._first_live < len(crumbs) and crumbs[self._first_live][1] <= now_s:
             self._first_live += 1
@@ -54,7 +61,9 @@ class GlobalCrumbs:
         cos, sin = math.cos, math.sin
         crumbs = self._crumbs
         for i in range(self._first_live, len(crumbs)):
-            c = crumbs[i][0]
+            c, expires = crumbs[i]
+            if expires <= self._now_s:  # from_drop: an expired crumb behind a live one
+                continue
             dx = c[0] - x_m
             dy = c[1] - y_m
             if dx * dx + dy * dy > r2:
@@ -68,8 +77,8 @@ class GlobalCrumbs:
         return math.atan2(sy, sx)
 
     def live(self) -> List[Crumb]:
-        """The live crumbs, oldest first."""
-        return [c for c, _ in self._crumbs[self._first_live:]]
+        """The crumbs alive at the last expire(), in order of arrival."""
+        return [c for c, e in self._crumbs[self._first_live:] if e > self._now_s]
 
     def __len__(self) -> int:
         """How many crumbs the list holds (as the C++ size(): including expired ones not yet compacted)."""

@@ -31,11 +31,12 @@ struct ServerOptions {
   int max_connections = 64;           ///< at the cap, the oldest connection unjoined for 1 s makes room
   int max_unjoined_per_address = 16;  ///< unjoined connections per peer address before the oldest makes room
   double crumb_lifetime_s = 20.0;  ///< how long received crumbs are drawn and their datagrams kept (paper, section 4)
-  size_t max_stored_datagrams = 16384;  ///< crumb datagrams held at once; beyond it the oldest is forgotten
-  std::string metrics_path;             ///< JSON metrics, written at the end whatever the reason
-  std::string crumbs_path;              ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
-  double progress_every_s = 0.0;        ///< print "progress t=... deliveries=..." on stdout this often (simulated s)
-  std::string run_id;                   ///< run id carried by crumb datagrams; empty = random
+  bool crumb_lifetime_from_drop = false;  ///< the lifetime counts from the drop, not the receipt (as the controllers')
+  size_t max_stored_datagrams = 16384;    ///< crumb datagrams held at once; beyond it the oldest is forgotten
+  std::string metrics_path;               ///< JSON metrics, written at the end whatever the reason
+  std::string crumbs_path;                ///< JSON [[x_m, y_m, heading_rad], ...] of the crumbs alive at the end
+  double progress_every_s = 0.0;          ///< print "progress t=... deliveries=..." on stdout this often (simulated s)
+  std::string run_id;                     ///< run id carried by crumb datagrams; empty = random
   size_t max_queued_messages = 64;
   size_t max_unsent_bytes = size_t(4) << 20;
   double rate_per_robot_hz = 100.0;
