@@ -33,7 +33,7 @@ COLUMNS = ["world", "controller", "robots", "noise_variance", "seed", "window_s"
            "random_walk_frustration_fraction", "random_walk_no_crumbs_fraction", "crumbs_sent",
            "crumbs_received", "broken_robots", "simulated_s", "wall_s", "trial_wall_s",
            "runner_wall_s", "real_time_factor", "end_reason", "state_hash", "trial_dir",
-           "binary_hash", "experiments", "mismatch"]
+           "binary_hash", "experiments", "mismatch", "window_complete", "settings"]
 
 
 def load_frame(results_path: str, tasks: list[Task]) -> tuple[pd.DataFrame, dict]:
@@ -63,9 +63,15 @@ def load_frame(results_path: str, tasks: list[Task]) -> tuple[pd.DataFrame, dict
            "simulated_s", "wall_s", "trial_wall_s", "runner_wall_s", "real_time_factor"]
     for c in num:
         df[c] = pd.to_numeric(df[c], errors="coerce")
+    # a trial whose window the time limit cut (or that never reached the goal) has no success
+    # score: it is flagged and left out of the delivery statistics, not counted as 0
+    cut = df["window_complete"].map(lambda v: v is False) if len(df) else pd.Series(dtype=bool)
+    incomplete = [Task.from_dict(r).label() for r, c in zip(chosen, cut) if c]
+    if len(df):
+        df.loc[cut, "deliveries"] = np.nan
     info = {"rows_in_file": len(rows), "bad_lines": bad, "planned": len(keys), "ok": len(chosen),
             "failed": failed, "missing": missing,
-            "other_rows": len(set(latest) - set(keys)),
+            "other_rows": len(set(latest) - set(keys)), "incomplete": incomplete,
             "binary_hashes": sorted({str(r.get("binary_hash")) for r in chosen}),
             "mismatches": [(Task.from_dict(r).label(), r["mismatch"]) for r in chosen
                            if isinstance(r.get("mismatch"), list) and r["mismatch"]]}
@@ -87,6 +93,7 @@ def summarize(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     g = df.groupby(by, sort=True)
     out = pd.DataFrame({
         "n": g.size(),
+        "scored_n": g["deliveries"].count(),
         "deliveries_mean": g["deliveries"].mean(),
         "deliveries_sd": g["deliveries"].std(ddof=1),
         "deliveries_median": g["deliveries"].median(),

@@ -16,6 +16,10 @@ from .analysis import PAIRS, PAPER_TABLES
 from .stats import format_p
 
 CONFIRMED, PARTLY, NOT, UNTESTABLE = "CONFIRMED", "PARTLY", "NOT CONFIRMED", "NOT TESTABLE"
+# no reason is written in advance: which of the open choices move a claim is measured by the
+# sensitivity study (scripts/sensitivity), and the numbers of this run are in `numbers`
+SEE_SENSITIVITY = ("not explained by this run; the claim-robustness table of scripts/sensitivity "
+                   "(docs/findings.md) shows which open parameters move it, and at what value")
 
 
 @dataclass
@@ -103,9 +107,7 @@ def claim_random_worst(d: Data) -> Claim:
     cl.numbers = (f"{hold}/{total} cells hold ({sig} with both t-tests significant at 0.05). "
                   "Mean deliveries " + " | ".join(parts))
     if cl.verdict != CONFIRMED and total:
-        cl.reason = ("Where Random is not last, all three scores are near zero (a window too short "
-                     "for round trips, e.g. --quick's 30 s), or Directed/Ant jam in the goal and "
-                     "home zones with many robots while Random's spread-out walk keeps moving.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -137,10 +139,7 @@ def claim_easy_directed_beats_ant(d: Data) -> Claim:
                "(PARTLY), at none (NOT CONFIRMED); the t-test significance is reported too.")
     total = _score_beats(cl, d, "easy", "directed", "ant")
     if cl.verdict != CONFIRMED and total:
-        cl.reason = ("Directed loses where greedy steering at the goal stalls on our easy map's "
-                     "boulders or where robots queue in the 5 m goal/home zones; Ant's crumb "
-                     "parameters (2 m radius, 0.5 s interval, ours) set how well it follows. "
-                     "With few seeds (--quick) the difference is within noise.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -164,17 +163,7 @@ def claim_easy_ratio(d: Data) -> Claim:
     else:
         cl.verdict = NOT
     if cl.verdict != CONFIRMED:
-        if ratio < 0.75:
-            cl.reason = ("Ant is further behind than in the paper. Likeliest: Ant starts by random "
-                         "walk and only follows once the first robot has announced a path, so a "
-                         "short window (--quick: 30 s) and our crumb parameters (radius 2 m, "
-                         "0.5 s interval, 20 s lifetime) weigh heavily; robots far from the trail "
-                         "see no crumbs and keep walking at random.")
-        else:
-            cl.reason = ("Ant is closer to (or above) Directed than in the paper. Likeliest: "
-                         "map geometry — on our redrawn easy map greedy steering at the goal "
-                         "meets boulder faces that stall Directed until Frustration frees it, "
-                         "while the trail already routes around them.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -187,20 +176,11 @@ def claim_hard_ant_beats_directed(d: Data) -> Claim:
             if not math.isnan(d.m1("easy", "directed", n, "first_goal_mean_s"))
             and d.m1("easy", "directed", n, "first_goal_mean_s")
             == d.m1("hard", "directed", n, "first_goal_mean_s")]
-    if cl.verdict != CONFIRMED and total and same:
-        cl.reason = ("Our hard map's dead end does not catch Directed the way the paper's did: "
-                     f"Directed's mean first-goal time is identical on easy and hard at "
-                     f"{len(same)}/{len(d.sizes)} group sizes, i.e. the greedy route from home "
-                     "passes left of R1 and never meets the closed gap, so the 'significant "
-                     "local minimum' costs Directed only on some later trips. Likeliest cause: "
-                     "map geometry (maps/README.md: R1's west end sits just left of the "
-                     "home-goal diagonal); also Ant's trail through the detour may be too "
-                     "sparse to follow (crumb radius, interval, lifetime).")
-    elif cl.verdict != CONFIRMED and total:
-        cl.reason = ("Directed escapes our hard map's dead end (the closed R1-R2 corner) faster "
-                     "than the paper's did: Frustration's 3 s RandomWalk plus SteerToAvoid slide "
-                     "along the hook, so the local minimum costs less than ~50% of routes; or "
-                     "Ant's trail through the dead-end detour is too sparse to follow.")
+    if cl.verdict != CONFIRMED and total:
+        # measured, not supposed: does the closed gap delay Directed's first robot at all?
+        cl.reason = (f"Directed's mean first-goal time is identical on easy and hard at {len(same)}/"
+                     f"{len(d.sizes)} group sizes ({', '.join(map(str, same)) or 'none'}); "
+                     + SEE_SENSITIVITY)
     return cl
 
 
@@ -225,8 +205,7 @@ def claim_hard_reduces(d: Data) -> Claim:
     cl.verdict = _share_verdict(hold, total)
     cl.numbers = "; ".join(cells)
     if cl.verdict != CONFIRMED and total:
-        cl.reason = ("The closed gap changes little for a controller that rarely used it (Random "
-                     "near zero either way), or our hard map's dead end is shallow.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -268,12 +247,7 @@ def claim_group_size(d: Data) -> Claim:
                   f"{dim}/{dim_total} series" + ("" if dim_total else " (not testable: fewer "
                                                   "than 3 group sizes)") + ". " + "; ".join(cells))
     if cl.verdict != CONFIRMED:
-        cl.reason = ("Interference: with 20 robots the 5 m home and goal zones and the narrow gap "
-                     "congest, so our curves flatten or fall earlier than the paper's; the "
-                     "'critical mass' depends on zone size and robot speed (ours 4 m/s max). "
-                     "Random's near-zero scores rarely rise cleanly.")
-        if not dim_total:
-            cl.reason += " Diminishing returns cannot be judged with two group sizes (--quick)."
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -296,9 +270,7 @@ def claim_directed_startup(d: Data) -> Claim:
     cl.numbers = ("easy: " + ", ".join(f"{n}: {_fmt(m)} s" for n, m in ms) + "; hard: " +
                   ", ".join(f"{n}: {_fmt(m)} s" for n, m in hard))
     if cl.verdict != CONFIRMED:
-        cl.reason = ("The start-up time is set by robot speed and the home-to-goal route length: "
-                     "our worlds cap speed at 4 m/s (maps/*.yaml) and the controller's cruise "
-                     "speed and SteerToAvoid slow-downs around boulders decide the rest.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -331,10 +303,7 @@ def claim_ant_startup(d: Data) -> Claim:
     cl.verdict = _share_verdict(hold, total)
     cl.numbers = f"{hold}/{total} checks hold. " + "; ".join(cells)
     if cl.verdict != CONFIRMED and total:
-        cl.reason = ("Before the first goal no crumb exists, so Ant's start-up is a random walk "
-                     "by N robots: its time is a minimum of N search times, whose mean and spread "
-                     "fall with N only on average — with few seeds, or trials that never reach "
-                     "the goal within the time limit (excluded), the ordering can flip.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -366,9 +335,7 @@ def claim_hard_startup(d: Data) -> Claim:
     cl.verdict = _share_verdict(hold, total)
     cl.numbers = f"{hold}/{total} checks hold. " + "; ".join(cells)
     if cl.verdict != CONFIRMED and total:
-        cl.reason = ("The closed gap only lengthens routes that would have used it; on our map "
-                     "the first robot often arrives by the open route left of R1, so the two "
-                     "worlds' start-up times differ less (or more) than in the paper.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -403,17 +370,7 @@ def claim_noise_80(d: Data) -> Claim:
         cl.verdict = NOT
     cl.numbers = "; ".join(cells)
     if cl.verdict != CONFIRMED:
-        rs = list(ratios.values())
-        if max(rs) > 0.9:
-            cl.reason = ("Noise hurts less than in the paper. Our noise is white Gaussian per "
-                         "sensor update (variance as given, per axis), so the mean of many crumbs "
-                         "within the 2 m radius still points along the trail; the paper's noise "
-                         "model (per axis or radial, how often resampled) is not specified.")
-        else:
-            cl.reason = ("Noise hurts more than in the paper: with a 2 m crumb radius and "
-                         "sd 2.8 m position error, robots often see no crumbs (RandomWalk) or "
-                         "crumbs of the wrong part of the trail; a larger radius would average "
-                         "more crumbs. The paper's radius is not given.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -438,8 +395,7 @@ def claim_noise_monotone(d: Data) -> Claim:
     cl.numbers = f"{hold}/{total} cells (noise {', '.join(f'{v:g}' for v in d.noises)}): " + \
         "; ".join(cells)
     if cl.verdict != CONFIRMED and total:
-        cl.reason = ("Where noise does not lower success, the noiseless score is itself limited "
-                     "by congestion (many robots) or the window, not by trail quality.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -504,11 +460,7 @@ def claim_random_walk(d: Data) -> Claim:
     cl.numbers = (", ".join(f"{k}: {hh}/{tt}" for k, (hh, tt) in res.items()) +
                   f". Mean RandomWalk share {grid}. Split (mean over cells) {split}")
     if cl.verdict != CONFIRMED:
-        cl.reason = ("Our RandomWalk share for Ant is dominated by 'no crumbs nearby' (before the "
-                     "first goal, and off the trail), not by Frustration as in the paper's "
-                     "reading (avoiding obstacles); so it tracks how much of the time robots are "
-                     "off the trail, which depends on the crumb radius and lifetime more than on "
-                     "interference.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 
@@ -540,9 +492,7 @@ def claim_significance(d: Data) -> Claim:
     cl.verdict = CONFIRMED if share >= 0.9 else PARTLY if share >= 0.6 else NOT
     cl.numbers = f"{agree}/{total} cells agree" + (f"; differing: {', '.join(diffs)}" if diffs else "")
     if cl.verdict != CONFIRMED:
-        cl.reason = ("Cells differ where our Ant and Directed are closer (or the ordering flips, "
-                     "see C2-C4) than in the paper; with 3 seeds (--quick) few differences can "
-                     "reach p < 0.05.")
+        cl.reason = SEE_SENSITIVITY
     return cl
 
 

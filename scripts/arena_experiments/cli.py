@@ -10,6 +10,7 @@ import sys
 import time
 
 from . import machine as mach
+from . import params
 from .plan import CONTROLLERS, WORLDS, SweepSpec, build_plan
 from .trial import DEFAULT_TRIAL_BIN, REPO_ROOT, TRIAL_CMD_ENV, fingerprint, resolve_trial_cmd
 
@@ -68,6 +69,9 @@ def parse_args(argv):
     ap.add_argument("--window", type=float, default=None, help="seconds after the first goal")
     ap.add_argument("--time-limit", type=float, default=None, help="simulated seconds at most")
     ap.add_argument("--experiments", type=_names(("exp1", "exp2")), default=None)
+    ap.add_argument("--preset", choices=tuple(params.presets()), default="paper-figures",
+                    help="controller settings (scripts/arena_experiments/parameters.yaml): paper-figures "
+                         "(the defaults, fitted to Figure 5) or paper-text (the paper's words, Pioneer speed)")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--no-analysis", action="store_true", help="run the sweep only")
     return ap.parse_args(argv)
@@ -77,7 +81,8 @@ def _spec(a) -> SweepSpec:
     return SweepSpec.make(
         quick=a.quick, worlds=a.worlds, controllers=a.controllers, group_sizes=a.robots,
         noise_levels=a.noise, seeds=list(range(1, a.seeds + 1)) if a.seeds else None,
-        window_s=a.window, time_limit_s=a.time_limit, experiments=a.experiments)
+        window_s=a.window, time_limit_s=a.time_limit, experiments=a.experiments,
+        settings=params.preset_settings(a.preset), preset=a.preset)
 
 
 def main(argv=None) -> int:

@@ -17,7 +17,9 @@ GROUP_SIZES = (5, 10, 15, 20)
 NOISE_LEVELS = (0.0, 1.0, 2.0, 4.0, 8.0)
 SEEDS = tuple(range(1, 13))
 WINDOW_S = 120.0  # the paper's "another two minutes" after the first goal
-TIME_LIMIT_S = 600.0  # safety cap: a trial whose robots never reach the goal ends here
+# 600 s for a first goal plus the window (parameters.yaml: time_limit): a trial with a first goal
+# by 600 s completes its window; one that does not says window_complete: false and is flagged
+TIME_LIMIT_S = 720.0
 
 QUICK_GROUP_SIZES = (5, 10)
 QUICK_NOISE_LEVELS = (0.0, 8.0)
@@ -25,7 +27,8 @@ QUICK_SEEDS = (1, 2, 3)
 QUICK_WINDOW_S = 30.0
 QUICK_TIME_LIMIT_S = 150.0
 
-KEY_FIELDS = ("world", "controller", "robots", "noise_variance", "seed", "window_s", "time_limit_s")
+KEY_FIELDS = ("world", "controller", "robots", "noise_variance", "seed", "window_s", "time_limit_s",
+              "settings")
 
 
 def norm_float(x: float) -> float:
@@ -46,21 +49,26 @@ class Task:
     window_s: float
     time_limit_s: float
     experiments: tuple = field(default=(), compare=False, hash=False)
+    # controller settings away from the defaults (params.normalize): ((name, value), ...)
+    settings: tuple = ()
 
     @property
     def key(self) -> tuple:
         return task_key(dataclasses.asdict(self))
 
     def label(self) -> str:
-        return (f"{self.world}/{self.controller}/r{self.robots}/v{self.noise_variance:g}/s{self.seed}")
+        extra = f"[{settings_label(self.settings)}]" if self.settings else ""
+        return (f"{self.world}/{self.controller}{extra}/r{self.robots}/v{self.noise_variance:g}/s{self.seed}")
 
     def relative_dir(self) -> str:
-        return (f"trials/{self.world}/{self.controller}/r{self.robots:02d}/"
+        extra = f"{settings_label(self.settings)}/" if self.settings else ""
+        return (f"trials/{extra}{self.world}/{self.controller}/r{self.robots:02d}/"
                 f"v{self.noise_variance:g}/w{self.window_s:g}/s{self.seed:02d}")
 
     def to_json(self) -> str:
         d = dataclasses.asdict(self)
         d["experiments"] = list(self.experiments)
+        d["settings"] = [list(x) for x in self.settings]
         return json.dumps(d, sort_keys=True)
 
     @staticmethod
@@ -68,13 +76,25 @@ class Task:
         return Task(world=d["world"], controller=d["controller"], robots=int(d["robots"]),
                     noise_variance=norm_float(d["noise_variance"]), seed=int(d["seed"]),
                     window_s=norm_float(d["window_s"]), time_limit_s=norm_float(d["time_limit_s"]),
-                    experiments=tuple(d.get("experiments", ())))
+                    experiments=tuple(d.get("experiments", ())),
+                    settings=settings_key(d.get("settings", ())))
+
+
+def settings_key(s) -> tuple:
+    """((name, value), ...) from a task's or a JSON row's settings."""
+    return tuple((str(n), v) for n, v in s)
+
+
+def settings_label(s) -> str:
+    return ",".join(f"{n}={v}" for n, v in s) or "default"
 
 
 def task_key(d: dict) -> tuple:
-    """The resume key of a task or a results row (a dict with the KEY_FIELDS)."""
+    """The resume key of a task or a results row (a dict with the KEY_FIELDS; rows written before
+    settings existed have none: the defaults)."""
     return (str(d["world"]), str(d["controller"]), int(d["robots"]), norm_float(d["noise_variance"]),
-            int(d["seed"]), norm_float(d["window_s"]), norm_float(d["time_limit_s"]))
+            int(d["seed"]), norm_float(d["window_s"]), norm_float(d["time_limit_s"]),
+            settings_key(d.get("settings", ())))
 
 
 @dataclass
@@ -88,6 +108,8 @@ class SweepSpec:
     time_limit_s: float = TIME_LIMIT_S
     experiments: Sequence[str] = ("exp1", "exp2")
     quick: bool = False
+    settings: tuple = ()  # controller settings (a preset), params.normalize form
+    preset: str = "paper-figures"
 
     @staticmethod
     def make(quick: bool = False, **overrides) -> "SweepSpec":
@@ -107,7 +129,8 @@ class SweepSpec:
                 "group_sizes": list(self.group_sizes), "noise_levels": list(self.noise_levels),
                 "seeds": list(self.seeds), "window_s": self.window_s,
                 "time_limit_s": self.time_limit_s, "experiments": list(self.experiments),
-                "quick": self.quick}
+                "quick": self.quick, "preset": self.preset,
+                "settings": [list(x) for x in self.settings]}
 
 
 def build_plan(spec: SweepSpec) -> list[Task]:
@@ -134,9 +157,12 @@ def build_plan(spec: SweepSpec) -> list[Task]:
                 for noise in spec.noise_levels:
                     for seed in spec.seeds:
                         add(world, "ant", n, noise, seed, "exp2")
+    from .params import for_controller
+
     tasks = [Task(world=w, controller=c, robots=n, noise_variance=v, seed=s,
                   window_s=norm_float(spec.window_s), time_limit_s=norm_float(spec.time_limit_s),
-                  experiments=tuple(sorted(members[(w, c, n, v, s)])))
+                  experiments=tuple(sorted(members[(w, c, n, v, s)])),
+                  settings=for_controller(spec.settings, c))
              for (w, c, n, v, s) in order]
     # big trials first: the pool's tail is then made of short trials (better load balance)
     tasks.sort(key=lambda t: -t.robots)

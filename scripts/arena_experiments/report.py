@@ -8,6 +8,7 @@ import os
 
 import pandas as pd
 
+from . import params
 from .analysis import CONTROLLER_LABEL, markdown_table
 from .claims import CONFIRMED, NOT, PARTLY, UNTESTABLE
 
@@ -82,6 +83,8 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
              f"{', '.join(f'{v:g}' for v in spec.noise_levels)} m²; seeds "
              f"{spec.seeds[0]}..{spec.seeds[-1]} ({len(spec.seeds)}); window {spec.window_s:g} s "
              f"after the first goal; time limit {spec.time_limit_s:g} simulated s; lockstep.\n")
+    L.append(f"Controller preset: **{spec.preset}** ({params.label(tuple(map(tuple, spec.settings)))}; "
+             "see the parameter table at the end).\n")
 
     # ---- run summary
     L.append("## Run\n")
@@ -127,10 +130,10 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
                             [[c.id, f"{c.text} ({c.section})", f"**{c.verdict}**",
                               c.numbers.replace("|", "/")] for c in claims]))
     L.append("")
-    L.append("### Criteria, and where we disagree the likeliest reason\n")
+    L.append("### Criteria, and where we disagree what was measured\n")
     for c in claims:
         L.append(f"- **{c.id} {c.verdict}** — {c.text}  \n  *Criterion:* {c.criterion}"
-                 + (f"  \n  *Likeliest reason:* {c.reason}" if c.reason else ""))
+                 + (f"  \n  *Not confirmed:* {c.reason}" if c.reason else ""))
     L.append("")
     if spec.quick:
         L.append("> --quick runs 3 seeds per cell with a 30 s window: the verdicts above are a "
@@ -179,6 +182,10 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
                  "not every place ever visited.\n")
 
     # ---- tables
+    L.append("## Parameters and their provenance\n")
+    L.append("From `scripts/arena_experiments/parameters.yaml` (a test compares it with the binaries' "
+             "defaults); the preset above changes the controller settings it names.\n")
+    L.append(params.markdown())
     L.append("## Tables 2-5: F-tests and t-tests of the deliveries\n")
     L.append("Two-tailed variance-ratio F-test (F = s1²/s2², p = 2·min(cdf, sf) of F(n1-1, n2-1)); "
              "then Student's t-test if p(F) ≥ 0.05, else Welch's. Zero variance in both samples: "
@@ -211,8 +218,13 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
                                  "trials/s", "jobs", "backend"], body) + "\n")
 
     # ---- problems
-    if info["failed"] or info["mismatches"] or nmiss:
+    if info["failed"] or info["mismatches"] or nmiss or info.get("incomplete"):
         L.append("## Problems\n")
+        if info.get("incomplete"):
+            L.append(f"- {len(info['incomplete'])} trials did not complete their window (no goal, or "
+                     "the time limit came first: `window_complete: false`); their deliveries are left "
+                     "out of the statistics (`scored_n` in the summaries): "
+                     + ", ".join(info["incomplete"][:30]) + (" …" if len(info["incomplete"]) > 30 else ""))
         for r in info["failed"][:50]:
             L.append(f"- FAILED {r.get('world')}/{r.get('controller')}/r{r.get('robots')}/"
                      f"v{r.get('noise_variance')}/s{r.get('seed')}: `{str(r.get('error', ''))[-300:]}`")

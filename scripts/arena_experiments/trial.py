@@ -12,6 +12,7 @@ import subprocess
 import time
 from dataclasses import asdict
 
+from .params import controller_args
 from .plan import Task
 
 REPO_ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -61,7 +62,7 @@ def trial_argv(task: Task, cmd: list[str], out_dir: str, repo_root: str = REPO_R
                   "--robots", str(task.robots), "--seed", str(task.seed), "--mode", "lockstep",
                   "--noise-variance", repr(float(task.noise_variance)), "--out", out_dir,
                   "--window", repr(float(task.window_s)),
-                  "--time-limit", repr(float(task.time_limit_s)), "--quiet"]
+                  "--time-limit", repr(float(task.time_limit_s)), "--quiet"] + controller_args(task.settings)
 
 
 def set_pdeathsig(parent: int, signo: int = signal.SIGTERM) -> None:
@@ -102,6 +103,7 @@ def run_trial(task: Task, out_root: str, cmd: list[str], binary_hash: str = "",
     argv = trial_argv(task, cmd, out_dir, repo_root)
     row = asdict(task)
     row["experiments"] = list(task.experiments)
+    row["settings"] = [list(x) for x in task.settings]
     row.update({"schema": ROW_SCHEMA, "trial_dir": os.path.relpath(out_dir, out_root),
                 "argv": argv, "binary_hash": binary_hash, "host": socket.gethostname(),
                 "started_at": time.time()})
@@ -156,7 +158,7 @@ def merge_metrics(task: Task, metrics: dict) -> dict:
     out = {k: v for k, v in metrics.items() if k not in _DROP_KEYS}
     out["world_file"] = metrics.get("world")
     for k in ("world", "controller", "robots", "seed", "noise_variance", "window_s",
-              "time_limit_s", "experiments"):
+              "time_limit_s", "experiments", "settings"):
         out.pop(k, None)
     mismatch = []
     checks = {"controller": task.controller, "robots": task.robots, "seed": task.seed,

@@ -46,7 +46,8 @@ def main():
     ap.add_argument("--noise-variance", type=float, default=0.0)
     ap.add_argument("--out", required=True)
     ap.add_argument("--window", type=float, default=120.0)
-    ap.add_argument("--time-limit", type=float, default=600.0)
+    ap.add_argument("--time-limit", type=float, default=720.0)
+    ap.add_argument("--controller-arg", action="append", default=[])
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     time.sleep(float(os.environ.get("FAKE_TRIAL_SLEEP", "0.02")))
@@ -95,6 +96,7 @@ def main():
                "crumbs_sent": 100, "crumbs_received": 1000, "broken_robots": 0,
                "simulated_s": (first or a.time_limit) + a.window, "wall_s": 0.01,
                "end_reason": "goal_window" if first else "time_limit",
+               "window_complete": first is not None and first + a.window <= a.time_limit,
                "state_hash": str(rng.getrandbits(60))}
     png(os.path.join(a.out, "final.png"))
     crumbs = [[5 + 0.8 * k, 5 + 0.8 * k + rng.uniform(-1, 1), math.pi / 4 + rng.uniform(-0.3, 0.3)]
