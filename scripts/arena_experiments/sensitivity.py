@@ -61,12 +61,21 @@ class Spec:
         return {p["name"]: list(p["range"]) for p in params.table()["controller"] if p.get("range")}
 
 
+def _priority(name: str) -> tuple:
+    """The order the sweep runs the parameters in, so that a study cut short has the ones that
+    matter for the paper's claims: fitted to the paper's results first, then the paper's words
+    against them (steer_stop), then the crumb parameters (Ant only, the cheapest), then the
+    rest in table order."""
+    p = params.controller_params()[name]
+    fitted = bool(p["provenance"].get("fitted")) or name == "steer_stop"
+    return (not fitted, p["affects"] != ["ant"])
+
+
 def one_at_a_time(spec: Spec) -> list[tuple]:
-    """Baseline, each parameter at each of its values, and the presets (normalized settings)."""
-    out = [()]
-    for name, values in spec.swept().items():
+    """Baseline, the presets, and each parameter at each of its values (normalized settings)."""
+    out = [()] + [params.preset_settings(p) for p in params.presets()]
+    for name, values in sorted(spec.swept().items(), key=lambda kv: _priority(kv[0])):
         out += [params.normalize({name: v}) for v in values]
-    out += [params.preset_settings(p) for p in params.presets()]
     seen, uniq = set(), []
     for s in out:
         if s not in seen:
