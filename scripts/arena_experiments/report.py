@@ -177,8 +177,8 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
                              f"{v.get('grid_points_with_crumbs', 0)} grid points covered")
             else:
                 parts.append(f"{w}: **no crumbs.json found in any Ant trial — no field drawn**")
-        L.append("Figure 8 data: " + "; ".join(parts) + ". The crumbs are those alive at the end "
-                 "of the trial (20 s lifetime), so the field covers the trails in use at the end, "
+        L.append("Figure 8 data: " + "; ".join(parts) + ". The crumbs are those on the controllers' global lists at the end "
+                 "of the trial (received within the crumb lifetime), so the field covers the trails in use at the end, "
                  "not every place ever visited.\n")
 
     # ---- tables
