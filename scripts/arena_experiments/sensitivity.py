@@ -164,7 +164,10 @@ def evaluate(df, settings, robots) -> dict:
     v["S6"] = None if math.isnan(m) else 7.0 <= m <= 13.0
     v["S7"] = _greater(fg[("hard", "directed")], fg[("easy", "directed")])
     v["S8"] = _greater(fg[("easy", "ant")], fg[("easy", "directed")])
-    return {"verdicts": v, "numbers": num, "n": min((len(x) for x in d.values()), default=0)}
+    # seeds per cell of the controllers the setting is about (a Random that never completes a
+    # window leaves S1 untestable, not the setting)
+    return {"verdicts": v, "numbers": num,
+            "n": min(len(d[(w, c)]) for w in WORLDS for c in ("directed", "ant"))}
 
 
 # ---- analysis ------------------------------------------------------------------------------
@@ -376,7 +379,7 @@ def analyze(out_dir: str, spec: Spec, tasks_all: list[Task], stage1: list, sizes
               "Bars: Ant/Directed at each swept value (label) against the defaults (black line); "
               "blue: Ant gains on Directed, red: it loses.\n"]
     if rank:
-        L += ["## Influence ranking\n", markdown_table(["parameter", "largest |Δ Ant/Directed|"],
+        L += ["## Influence ranking\n", markdown_table(["parameter", "largest change of Ant/Directed (either map)"],
                                                        [[n, f"{v:.3f}"] for n, v in rank]), ""]
     if preset_rows:
         L += ["## Presets across group sizes\n", setting_rows([(f"{k[0]}, {k[1]} robots", r)
