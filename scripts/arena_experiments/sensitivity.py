@@ -64,11 +64,12 @@ class Spec:
 def _priority(name: str) -> tuple:
     """The order the sweep runs the parameters in, so that a study cut short has the ones that
     matter for the paper's claims: fitted to the paper's results first, then the paper's words
-    against them (steer_stop), then the crumb parameters (Ant only, the cheapest), then the
-    rest in table order."""
+    against them (steer_stop), then the crumb parameters (Ant only, the cheapest), then
+    Frustration's (the paper's escape from dead ends), then the rest in table order."""
     p = params.controller_params()[name]
     fitted = bool(p["provenance"].get("fitted")) or name == "steer_stop"
-    return (not fitted, p["affects"] != ["ant"])
+    frustration = name in ("slow_speed", "patience", "frustration_latch")
+    return (not fitted, p["affects"] != ["ant"], not frustration)
 
 
 def one_at_a_time(spec: Spec) -> list[tuple]:
