@@ -12,6 +12,7 @@ import subprocess
 import time
 from dataclasses import asdict
 
+from .params import controller_args
 from .plan import Task
 
 REPO_ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -67,7 +68,8 @@ def trial_argv(task: Task, cmd: list[str], out_dir: str, repo_root: str = REPO_R
                   "--seed", str(task.seed), "--mode", "lockstep",
                   "--noise-variance", repr(float(task.noise_variance)), "--out", out_dir,
                   "--window", repr(float(task.window_s)),
-                  "--time-limit", repr(float(task.time_limit_s)), "--quiet"] + list(task.extra_args)
+                  "--time-limit", repr(float(task.time_limit_s)), "--quiet"] + controller_args(task.settings) \
+        + list(task.extra_args)
 
 
 def set_pdeathsig(parent: int, signo: int = signal.SIGTERM) -> None:
@@ -111,6 +113,7 @@ def run_trial(task: Task, out_root: str, cmd: list[str], binary_hash: str = "",
               if os.path.isabs(p) and not os.path.exists(p)]
     row = asdict(task)
     row["experiments"] = list(task.experiments)
+    row["settings"] = [list(x) for x in task.settings]
     row.update({"schema": ROW_SCHEMA, "trial_dir": os.path.relpath(out_dir, out_root),
                 "argv": argv, "binary_hash": binary_hash, "host": socket.gethostname(),
                 "started_at": time.time()})
@@ -169,7 +172,7 @@ def merge_metrics(task: Task, metrics: dict) -> dict:
     out = {k: v for k, v in metrics.items() if k not in _DROP_KEYS}
     out["world_file"] = metrics.get("world")
     for k in ("world", "controller", "robots", "seed", "noise_variance", "window_s",
-              "time_limit_s", "experiments"):
+              "time_limit_s", "experiments", "settings"):
         out.pop(k, None)
     mismatch = []
     checks = {"controller": task.controller, "robots": task.robots, "seed": task.seed,

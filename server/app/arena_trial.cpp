@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   int per_process = 1;
   std::string transport = "unix";
   uint64_t seed = 1;
-  double window = 120.0, time_limit = 600.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
+  double window = 120.0, time_limit = 720.0, deadline = 10.0, speedup = 1.0, progress_every = 10.0;
   double start_timeout = 60.0;
   bool quiet = false, video = false, no_record = false, viewer_control = false;
   std::optional<int> viewer_port;
@@ -126,7 +126,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->capture_default_str();
   app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
-  app.add_option("--time-limit", time_limit, "simulated seconds at most, goal or not")->capture_default_str();
+  app.add_option("--time-limit", time_limit,
+                 "simulated seconds at most, goal or not (720: a first goal by 600 s completes its 120 s window)")
+      ->capture_default_str();
   app.add_option("--deadline", deadline, "lockstep: wall seconds a controller may take per tick")
       ->capture_default_str();
   app.add_option("--speedup", speedup, "realtime: simulated seconds per wall second")->capture_default_str();
@@ -239,6 +241,17 @@ int main(int argc, char** argv) {
   if (!no_record) server_args.insert(server_args.end(), {"--record", (out / "recording.jsonl.gz").string()});
   if (viewer_port) server_args.insert(server_args.end(), {"--viewer", std::to_string(*viewer_port)});
   if (viewer_control) server_args.push_back("--viewer-control");
+  // the pictures draw the crumbs the controllers hold: the server counts their lifetime as they do
+  for (size_t i = 0; i < controller_args.size(); ++i) {
+    const std::string& arg = controller_args[i];
+    const auto value = [&](const std::string& flag) -> std::optional<std::string> {
+      if (arg.rfind(flag + "=", 0) == 0) return arg.substr(flag.size() + 1);
+      if (arg == flag && i + 1 < controller_args.size()) return controller_args[i + 1];
+      return std::nullopt;
+    };
+    if (auto v = value("--crumb-lifetime")) server_args.insert(server_args.end(), {"--crumb-lifetime", *v});
+    if (auto v = value("--crumb-lifetime-from"); v && *v == "drop") server_args.push_back("--crumb-lifetime-from-drop");
+  }
   int failures = 0;
   std::vector<std::string> problems;
   json commands = json::array();

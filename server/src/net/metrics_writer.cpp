@@ -96,6 +96,10 @@ json MetricsJson(const RunSummary& run) {
                       {"failed_at_end", failed_now},
                       {"map_events_applied", d.map_events},
                       {"map_events_pending", world.pending_map_events()}};
+  // false when the run ended (time limit, shutdown) before the window after the first goal was over,
+  // or no robot reached the goal: then deliveries is not the paper's success score
+  m["window_complete"] = task.first_goal_s.has_value() && opt.goal_window_s >= 0 &&
+                         world.time_s() >= *task.first_goal_s + opt.goal_window_s - 1e-9;
   m["sessions"] = {{"refused_connections", run.refused_connections},
                    {"sensor_dropped", run.sessions.sensor_dropped},
                    {"errors_sent", run.sessions.errors_sent},
