@@ -182,7 +182,7 @@ def _package_zip() -> str:
     os.close(fd)
     with zipfile.ZipFile(path, "w") as z:
         for name in sorted(os.listdir(PACKAGE_DIR)):
-            if name.endswith(".py"):
+            if name.endswith((".py", ".yaml")):  # the code and its data (parameters.yaml)
                 z.write(os.path.join(PACKAGE_DIR, name), f"arena_experiments/{name}")
     return path
 

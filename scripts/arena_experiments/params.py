@@ -3,6 +3,7 @@ default, unit, range and provenance; the presets; and controller settings as are
 from __future__ import annotations
 
 import functools
+import importlib.resources
 import os
 
 import yaml
@@ -13,8 +14,8 @@ SECTIONS = ("world", "experiment", "controller")
 
 @functools.lru_cache(maxsize=1)
 def table() -> dict:
-    with open(TABLE_PATH) as f:
-        return yaml.safe_load(f)
+    # through the package, so that a zipped copy (the Dask backend ships one to workers) reads it too
+    return yaml.safe_load(importlib.resources.files(__package__).joinpath("parameters.yaml").read_text())
 
 
 def controller_params() -> dict:

@@ -54,8 +54,10 @@ def test_controller_defaults_are_the_cpp_binarys():
         else:
             assert float(shown) == pytest.approx(p["default"]), p["flag"]
     documented = {p["flag"] for p in params.table()["controller"]}
-    tuning = {f for f in cpp if f not in ("--help", "--type", "--server", "--robot", "--count", "--seed", "--name",
-                                          "--report-every", "--version", "--log-level")}
+    # the rest say which robots a process drives and how it draws, not how a robot behaves
+    tuning = {f for f in cpp if f not in ("--help", "--type", "--server", "--robot", "--count", "--seed",
+                                          "--seed-per-robot", "--name", "--report-every", "--version",
+                                          "--log-level")}
     assert tuning <= documented, f"flags missing from the table: {sorted(tuning - documented)}"
 
 
