@@ -9,35 +9,12 @@
 #include "arena/core/error.h"
 #include "arena/core/world.h"
 #include "failures.h"
+#include "room_world.h"
 
 namespace arena {
 namespace {
 
-// 20 m x 10 m walled room; `extra` adds world file sections
-WorldDef Room(const std::string& robots_yaml, const std::string& extra = "") {
-  std::string text = R"(
-map:
-  ascii: |
-    ####################
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    ####################
-  resolution_m: 1.0
-zones:
-  - {name: home, min_m: [1, 1], max_m: [5, 9]}
-  - {name: goal, min_m: [15, 1], max_m: [19, 9]}
-robots:
-  sensors: [position, compass, odometry, sonar, laser, regions, landmarks]
-)";
-  text += "  " + robots_yaml + "\n" + extra;
-  return ParseWorld(text, ".");
-}
+using testing::Room;
 
 constexpr int kFront = 3;  // the sonar's 0-degree beam
 

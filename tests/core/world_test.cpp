@@ -9,38 +9,12 @@
 #include <thread>
 
 #include "arena/core/error.h"
+#include "room_world.h"
 
 namespace arena {
 namespace {
 
-// 20 m x 10 m room with walls all round, home on the left and goal on the right
-constexpr const char* kRoom = R"(
-map:
-  ascii: |
-    ####################
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    ####################
-  resolution_m: 1.0
-zones:
-  - {name: home, min_m: [1, 1], max_m: [5, 9]}
-  - {name: goal, min_m: [15, 1], max_m: [19, 9]}
-  - {name: middle, min_m: [8, 1], max_m: [12, 9]}
-robots:
-  sensors: [position, compass, odometry, sonar, laser, regions, landmarks]
-)";
-
-WorldDef Room(const std::string& robots_yaml) {
-  std::string text = kRoom;
-  text += "  " + robots_yaml + "\n";
-  return ParseWorld(text, ".");
-}
+using testing::Room;
 
 TEST(World, RandomStartPosesAreInsideHomeAndDoNotOverlap) {
   WorldDef def = Room("count: 20");

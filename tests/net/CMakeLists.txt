@@ -5,7 +5,7 @@ target_include_directories(server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/suppo
 function(arena_net_test name)
   arena_test(${name} SOURCES ${name}.cpp LIBS arena::net Boost::headers nlohmann_json::nlohmann_json spdlog::spdlog
              LABELS net)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/server/src/net)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/server/src/net ${PROJECT_SOURCE_DIR}/tests/support)
 endfunction()
 arena_net_test(tick_clock_test)
 arena_net_test(lockstep_barrier_test)

@@ -1,35 +1,13 @@
 #pragma once
-// A small room world for the server's unit tests, written inline so a test reads as a spec.
+// The unit tests' room (tests/support/room_world.h) with a robot count.
 #include <string>
 
-#include "arena/core/world_def.h"
+#include "room_world.h"
 
 namespace arena::testing {
 
-// 20 m x 10 m room with walls all round, home on the left and goal on the right
-inline WorldDef NetRoom(
-    int robots, const std::string& sensors = "[position, compass, odometry, sonar, laser, regions, landmarks]") {
-  const std::string text = R"(
-map:
-  ascii: |
-    ####################
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    #..................#
-    ####################
-  resolution_m: 1.0
-zones:
-  - {name: home, min_m: [1, 1], max_m: [5, 9]}
-  - {name: goal, min_m: [15, 1], max_m: [19, 9]}
-robots:
-  count: )" + std::to_string(robots) +
-                           "\n  sensors: " + sensors + "\n";
-  return ParseWorld(text, ".");
+inline WorldDef NetRoom(int robots, const std::string& sensors = kEverySensor) {
+  return Room("count: " + std::to_string(robots), "", sensors);
 }
 
 }  // namespace arena::testing
