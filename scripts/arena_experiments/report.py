@@ -171,6 +171,13 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
         L.append("Figure 3 trials (deliveries nearest the median of noiseless Ant at the largest "
                  "group size): " + "; ".join(
                      f"{w}: `{v['trial_dir']}` (deliveries: {v['deliveries']})" for w, v in f3.items()) + "\n")
+        # each trial's recording (arena-trial writes one unless --no-record) opens in the viewer
+        replays = [(w, os.path.join(out_dir, v["trial_dir"], "recording.jsonl.gz")) for w, v in f3.items()]
+        replays = [(w, p) for w, p in replays if os.path.exists(p)]
+        if replays:
+            L.append("Watch them in the browser viewer (docs/viewer.md):\n")
+            L += [f"- {w}: `build/bin/arena-replay {p}`" for w, p in replays]
+            L.append("")
     f8 = figures.get("fig8", {}).get("info", {})
     if f8:
         parts = []

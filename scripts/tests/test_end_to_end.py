@@ -7,6 +7,7 @@ import sys
 
 import pytest
 
+import arena_run
 from conftest import REPO_ROOT, needs_real
 
 FIGURES = ["fig3_screenshots", "fig4_deliveries", "fig5_first_goal", "fig6_noise_deliveries",
@@ -77,6 +78,15 @@ def test_quick_sweep_real_end_to_end(tmp_path, cli_env):
     report, _ = _check_outputs(out, 48)
     assert "no crumbs.json" not in report  # arena-trial writes crumbs.json for Figure 8
     assert "FAILED" not in r.stderr
+    # the report's command for each Figure 3 trial opens its recording (here: renders from it)
+    replays = re.findall(r"`build/bin/arena-replay (\S+)`", report)
+    assert len(replays) == 2, report
+    for i, path in enumerate(replays):
+        shot = str(tmp_path / f"replay{i}.png")
+        done = subprocess.run([str(arena_run.BIN / "arena-replay"), path, "--screenshot", "1", shot],
+                              capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        assert os.path.getsize(shot) > 1000
 
 
 def test_missing_trial_binary_is_a_clear_error(tmp_path, monkeypatch, capsys):
