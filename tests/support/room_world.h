@@ -32,8 +32,8 @@ zones:
   - {name: goal, min_m: [15, 1], max_m: [19, 9]}
   - {name: middle, min_m: [8, 1], max_m: [12, 9]}
 robots:
-  sensors: )" + sensors + "\n  " + robots +
-                        "\n" + extra,
+  sensors: )" + sensors +
+                        "\n  " + robots + "\n" + extra,
                     ".");
 }
 
