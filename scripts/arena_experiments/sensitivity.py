@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import figures
 from . import machine as mach
 from . import params
 from .analysis import load_frame, markdown_table
@@ -268,15 +269,7 @@ def tornado(rows: dict, robots: int, out_dir: str) -> dict:
         ax.set_yticks(range(len(names)))
         ax.set_yticklabels(names)
     fig.tight_layout()
-    fdir = os.path.join(out_dir, "figures")
-    os.makedirs(fdir, exist_ok=True)
-    paths = {}
-    for ext in ("png", "svg"):
-        p = os.path.join(fdir, f"tornado_ant_directed.{ext}")
-        fig.savefig(p, dpi=120 if ext == "png" else None, bbox_inches="tight")
-        paths[ext] = p
-    plt.close(fig)
-    return paths
+    return figures._save(fig, os.path.join(out_dir, "figures"), "tornado_ant_directed")
 
 
 def conclusion(rob: list[dict], ranking: list[tuple], presets_rows: dict) -> list[str]:
