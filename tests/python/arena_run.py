@@ -87,18 +87,24 @@ def start_server(*args: str, world: Path = EASY, robots: int = 2, mode: str = "l
     cmd += list(args)
     env = dict(os.environ, **(extra_env or {}))
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env, cwd=ROOT)
+    _, m = first_line(p, _LISTENING, cmd, timeout_s)
+    return RunningServer(p, m.group(1), int(m.group(2)), int(m.group(3)), m.group(4), metrics)
+
+
+def first_line(p: subprocess.Popen, pattern: re.Pattern, cmd: List[str], timeout_s: float):
+    """The first stdout line of p that matches pattern, and the match; kills p when none comes in time."""
     deadline = time.monotonic() + timeout_s
     line = ""
     while time.monotonic() < deadline:
         line = p.stdout.readline()
         if not line:
             break
-        m = _LISTENING.search(line)
+        m = pattern.search(line)
         if m:
-            return RunningServer(p, m.group(1), int(m.group(2)), int(m.group(3)), m.group(4), metrics)
+            return line, m
     p.kill()
     p.wait()
-    raise RuntimeError(f"arena-server did not print its listening line (got {line!r}); command: {cmd}")
+    raise RuntimeError(f"{cmd[0]} did not print its first line (got {line!r}); command: {cmd}")
 
 
 def python_ant(address: str, seed: int = 1, *extra: str) -> List[str]:

@@ -6,7 +6,6 @@ import gzip
 import json
 import re
 import subprocess
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import List, Optional, Set
@@ -44,27 +43,13 @@ class Served:
         return self.log.read_text(errors="replace")
 
 
-def _first_line(p: subprocess.Popen, pattern: re.Pattern, cmd: List[str], timeout_s: float = 20.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        line = p.stdout.readline()
-        if not line:
-            break
-        m = pattern.search(line)
-        if m:
-            return line, m
-    p.kill()
-    p.wait()
-    raise RuntimeError(f"{cmd[0]} did not print its first line; command: {cmd}")
-
-
 def start_server(*args: str, log: Path, robots: int = 2, mode: str = "lockstep",
                  world: Path = arena_run.EASY) -> Served:
     """arena-server on 127.0.0.1 port 0 with the viewer on port 0; its log (stderr) in `log`."""
     cmd = [str(arena_run.SERVER), "--world", str(world), "--robots", str(robots), "--port", "0", "--mode", mode,
            *args]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log.open("w"), text=True, cwd=arena_run.ROOT)
-    line, _ = _first_line(p, re.compile(r"arena-server listening"), cmd)
+    line, _ = arena_run.first_line(p, re.compile(r"arena-server listening"), cmd, 20.0)
     m = _VIEWER.search(line)
     tcp = int(re.search(r"tcp=[^ :]+:(\d+)", line).group(1))
     return Served(p, log, m.group(1) if m else "", tcp)
@@ -73,7 +58,7 @@ def start_server(*args: str, log: Path, robots: int = 2, mode: str = "lockstep",
 def start_replay(recording: Path, log: Path, *args: str) -> Served:
     cmd = [str(arena_run.built("arena-replay")), str(recording), "--port", "0", *args]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log.open("w"), text=True, cwd=arena_run.ROOT)
-    _, m = _first_line(p, _REPLAY, cmd)
+    _, m = arena_run.first_line(p, _REPLAY, cmd, 20.0)
     return Served(p, log, m.group(1))
 
 
