@@ -25,6 +25,8 @@ option(ARENA_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 if(ARENA_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
+  # lowers the map loader's cell limit (arena/core/map.h), as OSS-Fuzz builds define it
+  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -27,7 +27,11 @@ def _save(fig, fdir: str, name: str) -> dict:
     paths = {}
     for ext in ("png", "svg"):
         p = os.path.join(fdir, f"{name}.{ext}")
-        fig.savefig(p, dpi=120 if ext == "png" else None, bbox_inches="tight")
+        if ext == "png":
+            fig.savefig(p, dpi=120, bbox_inches="tight")
+        else:  # no date, fixed element ids: a rerun gives the same bytes
+            with plt.rc_context({"svg.hashsalt": name}):
+                fig.savefig(p, bbox_inches="tight", metadata={"Date": None})
         paths[ext] = p
     plt.close(fig)
     return paths

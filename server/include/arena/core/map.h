@@ -42,7 +42,14 @@ struct BitmapDef {
 
 /// Largest accepted grid, in cells per side and in total (about 1 GiB of derived data).
 inline constexpr int kMaxGridSide = 65536;
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+// Fuzz builds only (the libFuzzer convention): an input that declares a 2^28-cell image would
+// cost seconds to allocate and decode under ASan. 2^18 keeps every check reachable and holds the
+// bundled maps; tests/core checks the real limit.
+inline constexpr int64_t kMaxGridCells = int64_t(1) << 18;
+#else
 inline constexpr int64_t kMaxGridCells = int64_t(1) << 28;
+#endif
 
 /// Throws LoadError naming the file unless it is a regular file ("<what> not found", "<what> is
 /// not a regular file", or the system's reason it cannot be read).
