@@ -10,8 +10,8 @@
 
 // ASan records two frames per allocation (default 30). Debian's yaml-cpp is built without frame
 // pointers, so the fast unwinder reads garbage beyond the caller and nearly every allocation
-// made a new entry in ASan's never-freed stack depot: the process grew by 1 MB per ~1,300 inputs
-// and hit the 2 GB limit near 2 M. ASAN_OPTIONS overrides this, e.g. to rerun a finding.
+// made a new entry in ASan's never-freed stack depot: the process grew by 1 MB per ~1,300 inputs,
+// toward libFuzzer's 2 GB limit near 2 M. ASAN_OPTIONS overrides this, e.g. to rerun a finding.
 extern "C" const char* __asan_default_options() { return "malloc_context_size=2"; }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
