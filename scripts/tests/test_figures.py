@@ -90,3 +90,17 @@ def test_figure_titles_name_the_world_not_its_path(tmp_path, monkeypatch):
         assert len(panels) >= 2, (name, texts)
     assert sorted(os.listdir(tmp_path / "figures")).count("fig3_easy_final.png") == 1
     assert set(out["fig3"]["chosen"]) == set(worlds)
+
+
+def test_a_figure_saved_twice_is_the_same_bytes(tmp_path):
+    # figures live in the repo (docs/), so a rerun must not show up as a diff
+    blobs = []
+    for run in ("a", "b"):
+        fig, ax = plt.subplots()
+        ax.fill_between([0, 1, 2], [0, 1, 0], clip_on=True)
+        ax.set_title("rerun")
+        paths = figures._save(fig, str(tmp_path / run), "same")
+        blobs.append({ext: open(p, "rb").read() for ext, p in paths.items()})
+    assert blobs[0]["svg"] == blobs[1]["svg"]
+    assert blobs[0]["png"] == blobs[1]["png"]
+    assert b"<dc:date>" not in blobs[0]["svg"]
