@@ -16,6 +16,19 @@ namespace {
 
 using testing::Room;
 
+// Each robot drives ahead, weaving by `weave` x sin(x), and turns on the spot when its front sonar
+// sees something within 1 m: demands that depend on the readings, for the run-equality tests.
+void Wander(World& world, int ticks, double weave) {
+  for (int t = 0; t < ticks; ++t) {
+    for (int i = 0; i < world.robot_count(); ++i) {
+      const SensorReading& s = world.reading(i);
+      const bool blocked = s.sonar_m[3] < 1.0;
+      world.SetDemand(i, blocked ? 0.0 : 1.2, blocked ? 1.5 : weave * std::sin(s.position_m.x()));
+    }
+    world.Step();
+  }
+}
+
 TEST(World, RandomStartPosesAreInsideHomeAndDoNotOverlap) {
   WorldDef def = Room("count: 20");
   World world(def, 9);
@@ -232,14 +245,7 @@ TEST(World, SameSeedAndDemandsGiveTheSameStateHash) {
   def.noise.position_variance_m2 = 1.0;
   auto run = [&](uint64_t seed) {
     World world(def, seed);
-    for (int t = 0; t < 300; ++t) {
-      for (int i = 0; i < world.robot_count(); ++i) {
-        const SensorReading& s = world.reading(i);
-        const bool blocked = s.sonar_m[3] < 1.0;
-        world.SetDemand(i, blocked ? 0.0 : 1.2, blocked ? 1.5 : 0.2 * std::sin(s.position_m.x()));
-      }
-      world.Step();
-    }
+    Wander(world, 300, 0.2);
     return world.StateHash();
   };
   const uint64_t a = run(4);
@@ -313,14 +319,7 @@ robots:
     def.physics.threads = threads;
     World world(def, 3);
     EXPECT_EQ(world.threads(), threads);
-    for (int t = 0; t < 40; ++t) {
-      for (int i = 0; i < world.robot_count(); ++i) {
-        const SensorReading& s = world.reading(i);
-        const bool blocked = s.sonar_m[3] < 1.0;
-        world.SetDemand(i, blocked ? 0.0 : 1.2, blocked ? 1.5 : 0.3 * std::sin(s.position_m.x()));
-      }
-      world.Step();
-    }
+    Wander(world, 40, 0.3);
     std::vector<SensorReading> readings;
     for (int i = 0; i < world.robot_count(); ++i) readings.push_back(world.reading(i));
     return std::pair{world.StateHash(), readings};

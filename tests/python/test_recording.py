@@ -24,16 +24,7 @@ def recorded(tmp_path_factory):
     viewer = WsPeer(s.host, s.port)
     viewer.next_of("map")
     controllers = viewer_run.cpp_controllers(f"127.0.0.1:{s.tcp_port}", 3)
-    frames = []
-    while True:
-        try:
-            m = viewer.message()
-        except ConnectionError:
-            break
-        if m["type"] == "frame":
-            frames.append(m)
-        if m["type"] == "end":
-            break
+    frames = [m for m in viewer.until_end() if m["type"] == "frame"]
     assert s.process.wait(60) == 0
     for c in controllers:
         c.wait(30)

@@ -59,16 +59,7 @@ def _lockstep_hash(tmp_path: Path, name: str, *server_args: str, watch: bool) ->
         assert peers[0].next_of("map")["robots"] == 3
         peers[0].send({"select": 1})
     controllers = viewer_run.cpp_controllers(f"127.0.0.1:{s.tcp_port}", 3)
-    seen = 0
-    if watch:
-        while True:
-            try:
-                m = peers[0].message()
-            except ConnectionError:
-                break
-            seen += m.get("type") == "frame"
-            if m.get("type") == "end":
-                break
+    seen = sum(m.get("type") == "frame" for m in peers[0].until_end()) if watch else 0
     assert s.process.wait(60) == 0
     for c in controllers:
         c.wait(30)
@@ -108,16 +99,7 @@ def test_a_viewer_that_stops_reading_loses_frames_not_memory(tmp_path):
         stalled.next_of("map")  # then it reads no more: its socket buffers fill within a second or two
         reader = WsPeer(s.host, s.port)
         assert reader.next_of("map")["robots"] == 1000
-        ticks = []
-        while True:
-            try:
-                m = reader.message()
-            except ConnectionError:
-                break
-            if m["type"] == "frame":
-                ticks.append(m["tick"])
-            if m["type"] == "end":
-                break
+        ticks = [m["tick"] for m in reader.until_end() if m["type"] == "frame"]
         assert s.process.wait(30) == 0
     finally:
         s.stop()

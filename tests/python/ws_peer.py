@@ -72,6 +72,17 @@ class WsPeer:
             if op == 9:
                 self.send_raw(0xA, payload)
 
+    def until_end(self):
+        """Every message up to and including the run's `end`; stops early if the server closes."""
+        while True:
+            try:
+                m = self.message()
+            except ConnectionError:
+                return
+            yield m
+            if m.get("type") == "end":
+                return
+
     def next_of(self, kind: str) -> dict:
         while True:
             m = self.message()
