@@ -13,6 +13,7 @@ add_library(arena_core
   src/core/failures.cpp
   src/core/map_events.cpp
   src/core/worker_pool.cpp
+  src/core/free_motion.cpp
   src/core/sensors/registry.cpp
   src/core/sensors/position.cpp
   src/core/sensors/compass.cpp

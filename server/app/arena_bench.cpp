@@ -9,6 +9,7 @@
 // With --accuracy it prints what fewer physics substeps cost in accuracy instead.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -34,11 +35,12 @@ void Tick(benchmark::State& state, const arena::WorldDef& def) {
     world.Step();
   };
   for (int i = 0; i < 5; ++i) drive();  // warm-up
-  double physics_s = 0, sensors_s = 0;
+  double physics_s = 0, sensors_s = 0, free = 0;
   for (auto _ : state) {
     drive();
     physics_s += world.step_times().physics_s;
     sensors_s += world.step_times().sensors_s;
+    free += std::ranges::count(world.free_robots(), 1);
   }
   using C = benchmark::Counter;
   const double robots = world.robot_count();
@@ -49,13 +51,15 @@ void Tick(benchmark::State& state, const arena::WorldDef& def) {
   state.counters["us_per_robot_tick"] = C(robots * 1e-6, C::kIsIterationInvariantRate | C::kInvert);
   state.counters["physics_ms_per_tick"] = C(1e3 * physics_s, C::kAvgIterations);
   state.counters["sensors_ms_per_tick"] = C(1e3 * sensors_s, C::kAvgIterations);
+  state.counters["free_fraction"] = C(free / robots, C::kAvgIterations);
 }
 
 // prints each case as one CSV row of the columns bench/run and bench/ab read
 class CsvRows : public benchmark::BenchmarkReporter {
  public:
   bool ReportContext(const Context&) override {
-    std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick\n";
+    std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick,"
+                 "free_fraction\n";
     return true;
   }
   void ReportRuns(const std::vector<Run>& runs) override {
@@ -68,7 +72,8 @@ class CsvRows : public benchmark::BenchmarkReporter {
       const auto& c = run.counters;
       std::cout << name.substr(0, name.find('/')) << "," << c.at("robots").value << "," << c.at("substeps").value << ","
                 << c.at("ticks_per_s").value << "," << c.at("real_time_factor").value << ","
-                << c.at("physics_ms_per_tick").value << "," << c.at("sensors_ms_per_tick").value << std::endl;
+                << c.at("physics_ms_per_tick").value << "," << c.at("sensors_ms_per_tick").value << ","
+                << c.at("free_fraction").value << std::endl;
     }
   }
 };
@@ -117,7 +122,7 @@ int main(int argc, char** argv) {
   std::vector<int> robots = {20, 100, 1000, 10000};
   std::vector<std::string> scenarios = {"paper", "table1"};
   int substeps = arena::PhysicsDef{}.substeps, threads = arena::PhysicsDef{}.threads;
-  bool accuracy = false, console = false;
+  bool accuracy = false, console = false, all_box2d = false;
   app.add_option("--map", map_path, "base bitmap (black = occupied)")->check(CLI::ExistingFile);
   app.add_option("--resolution", resolution, "metres per pixel of the base bitmap");
   app.add_option("--robots", robots, "robot counts")->delimiter(',');
@@ -127,6 +132,7 @@ int main(int argc, char** argv) {
   app.add_option("--substeps", substeps, "physics substeps per tick (0: auto)");
   app.add_option("--threads", threads, "sensing threads (0: one per core)");
   app.add_option("--min-seconds", min_wall_s, "minimum wall time per case");
+  app.add_flag("--all-box2d", all_box2d, "Box2D solves every robot (physics.free_kinematics off)");
   app.add_flag("--accuracy", accuracy, "print accuracy versus substeps instead");
   app.add_flag("--console", console, "Google Benchmark's console table instead of CSV rows");
   arena::cli::AddStandardOptions(app, "arena-bench", log_level);
@@ -153,6 +159,7 @@ int main(int argc, char** argv) {
         arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
         def.physics.substeps = substeps;
         def.physics.threads = threads;
+        def.physics.free_kinematics = !all_box2d;
         def.robots.sensors.Set(arena::SensorId::kLaser, scenario == "table1");
         if (scenario == "physics") def.robots.sensors = arena::SensorSet();
         benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)

@@ -22,7 +22,8 @@ def run(controller: str, metrics: Path, forge: bool) -> dict:
                                       text=True)
             assert forger.stdout.readline().strip() == "forging"
         make = R.python_ant if controller == "py" else R.cpp_ant
-        R.run_controllers([make(server.address, 1) for _ in range(10)], timeout_s=600)
+        # a report every tick: the last one counts every datagram the controller sent
+        R.run_controllers([make(server.address, 1, "--report-every", "1") for _ in range(10)], timeout_s=600)
         server.wait(60)
     finally:
         if forger is not None:

@@ -30,3 +30,4 @@ physics:
   velocity_iterations: 4
   position_iterations: 2
   friction: 0.8
+  free_kinematics: true

@@ -319,6 +319,21 @@ Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {
           BucketIndex(offset.y() - reach, bh_), BucketIndex(offset.y() + reach, bh_)};
 }
 
+double Ranger::WallClearance(const Vec2& p) const {
+  const Vec2 c = (p - grid_.origin_m) / grid_.resolution_m + Vec2(1, 1);
+  if (!(c.x() >= 1 && c.y() >= 1 && c.x() < grid_.width + 1 && c.y() < grid_.height + 1)) return 0.0;
+  return std::max(0, padded_[size_t(c.y()) * stride_ + size_t(c.x())] - 1) * grid_.resolution_m;
+}
+
+bool Ranger::TargetWithin(const Vec2& p, double distance_m, int self) const {
+  if (targets_.empty()) return false;
+  const BucketSpan span = BucketsWithin(p, distance_m);
+  for (int by = span.y0; by <= span.y1; ++by)
+    for (int k = start_[by * bw_ + span.x0]; k < start_[by * bw_ + span.x1 + 1]; ++k)
+      if (order_[k] != self && (bucketed_[k].center_m - p).squaredNorm() < distance_m * distance_m) return true;
+  return false;
+}
+
 void Ranger::Nearby(const Vec2& p, double radius_m, int self, std::vector<int>& out) const {
   out.clear();
   if (targets_.empty()) return;

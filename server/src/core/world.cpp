@@ -15,6 +15,7 @@
 #include "arena/core/sensor_unit.h"
 #include "arena/core/worker_pool.h"
 #include "failures.h"
+#include "free_motion.h"
 #include "map_events.h"
 
 namespace arena {
@@ -183,6 +184,8 @@ void World::BuildPhysics() {
   for (const RobotState& r : robots_) {
     b2BodyDef bd;
     bd.type = b2_dynamicBody;
+    // no sleep: Box2D would skip a resting body, which the free robots' path (StepAlone) does not
+    bd.allowSleep = false;
     bd.position = ToB2(r.position_m);
     bd.angle = float(r.angle_rad);
     bd.userData.pointer = bodies_.size() + 1;
@@ -238,6 +241,7 @@ void World::ApplyFailures() {
   for (int i : fail_now_) {
     RobotState& r = robots_[i];
     r.failed = true;
+    bodies_[i]->SetEnabled(true);  // an obstacle the others collide with
     r.demand_speed_mps = r.demand_turn_radps = 0.0;
     bodies_[i]->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
     bodies_[i]->SetAngularVelocity(0.0f);
@@ -269,6 +273,7 @@ void World::ApplyMapEvents() {
   BuildGround();
   ranger_ = std::make_unique<Ranger>(def_.grid, 0.5 * def_.robots.footprint_m);
   ranger_->SetTargets(targets_);
+  ranger_has_targets_ = true;
 }
 
 size_t World::pending_map_events() const { return map_events_ ? map_events_->pending() : 0; }
@@ -294,19 +299,30 @@ void World::Step() {
   const auto started = Clock::now();
   const PhysicsDef& p = def_.physics;
   const float dt = float(p.tick_s / substeps_);
+  FindFree();
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    const bool solved = !(p.free_kinematics && free_[i]);
+    if (bodies_[i]->IsEnabled() != solved) bodies_[i]->SetEnabled(solved);
+  }
   // velocity follows the demand at every substep
   for (int s = 0; s < substeps_; ++s) {
     for (size_t i = 0; i < robots_.size(); ++i) {
       const RobotState& r = robots_[i];
       b2Body* body = bodies_[i];
-      const b2Rot& q = body->GetTransform().q;  // cos and sin of the body's angle, as Box2D keeps them
       const bool stopped = r.broken || r.failed;
       const float v = stopped ? 0.0f : float(r.demand_speed_mps);
+      const float w = stopped ? 0.0f : float(r.demand_turn_radps);
+      if (!body->IsEnabled()) {
+        StepAlone(*body, v, w, dt);
+        continue;
+      }
+      const b2Rot& q = body->GetTransform().q;  // cos and sin of the body's angle, as Box2D keeps them
       body->SetLinearVelocity(b2Vec2(v * q.c, v * q.s));
-      body->SetAngularVelocity(stopped ? 0.0f : float(r.demand_turn_radps));
+      body->SetAngularVelocity(w);
     }
     physics_->Step(dt, p.velocity_iterations, p.position_iterations);
   }
+  ranger_has_targets_ = false;
   ++tick_;
   const auto stepped = Clock::now();
   // measured motion over the tick: what the wheel encoders report
@@ -348,10 +364,36 @@ void World::Step() {
                  std::chrono::duration<double>(Clock::now() - stepped).count()};
 }
 
+void World::FindFree() {
+  if (!ranger_has_targets_) {
+    ranger_->SetTargets(targets_);
+    ranger_has_targets_ = true;
+  }
+  const size_t n = robots_.size();
+  speeds_.resize(n);
+  free_candidates_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const RobotState& r = robots_[i];
+    speeds_[i] = r.broken ? 0.0 : r.demand_speed_mps;
+    free_candidates_[i] = !r.failed;  // a failed robot is a static obstacle, which Box2D keeps
+  }
+  // a solved robot moves at most its top speed, and pushes (Box2D's solver trading impulses,
+  // its position correction) add a little: half again and 5 cm, checked by
+  // World.FreeRobotsTouchNothingInTheirTick in crowds at the paper worlds' speed
+  const double lead_s = def_.physics.tick_s * (substeps_ - 1) / substeps_;
+  const FreeMotionBounds bounds{.circumradius_m = 0.5 * def_.robots.footprint_m * std::numbers::sqrt2,
+                                .lead_s = lead_s,
+                                .solved_reach_m = lead_s > 0 ? 1.5 * def_.robots.max_speed_mps * lead_s + 0.05 : 0.0};
+  FindFreeRobots(*ranger_, targets_, speeds_, free_candidates_, bounds, free_);
+}
+
 void World::UpdateSensors() {
   bool ranging = false;
   for (const SensorUnit* unit : carried_) ranging = ranging || (unit->ranges && tick_ % unit->period_ticks == 0);
-  if (ranging) ranger_->SetTargets(targets_);
+  if (ranging && !ranger_has_targets_) {
+    ranger_->SetTargets(targets_);
+    ranger_has_targets_ = true;
+  }
   // each robot's readings depend on its own state and generator only, so any visiting order
   // gives the same readings; the ranger's bucket order keeps the map it reads in cache
   visit_order_.resize(robots_.size());

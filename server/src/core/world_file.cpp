@@ -291,9 +291,9 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
     def.noise.drift_m_per_sqrt_m = n.Number("drift_m_per_sqrt_m", 0.0, 0.0, 100.0);
   }
   if (top.Has("physics")) {
-    const Section p(
-        top.Node("physics"), "physics", source,
-        {"tick_s", "substeps", "max_step_m", "velocity_iterations", "position_iterations", "friction", "threads"});
+    const Section p(top.Node("physics"), "physics", source,
+                    {"tick_s", "substeps", "max_step_m", "velocity_iterations", "position_iterations", "friction",
+                     "threads", "free_kinematics"});
     PhysicsDef& pd = def.physics;
     pd.tick_s = p.Number("tick_s", pd.tick_s, 1e-3, 10.0);
     pd.substeps = int(p.Number("substeps", pd.substeps, 0, 1000));
@@ -302,6 +302,7 @@ WorldDef ParseWorld(const std::string& yaml_text, const std::filesystem::path& b
     pd.position_iterations = int(p.Number("position_iterations", pd.position_iterations, 0, 100));
     pd.friction = p.Number("friction", pd.friction, 0.0, 10.0);
     pd.threads = int(p.Number("threads", pd.threads, 0, 256));
+    pd.free_kinematics = p.Get<bool>("free_kinematics", pd.free_kinematics);
   }
   for (const char* key : kOverridable)
     if (top.Has(key)) ParseOverridable(def, key, top.Node(key), source);

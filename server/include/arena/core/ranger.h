@@ -40,6 +40,13 @@ class Ranger {
   /// Rebuilds the robot buckets from the current robot squares (once per sensing pass).
   void SetTargets(std::span<const RangeTarget> targets);
 
+  /// A lower bound on the distance from `p` to the nearest occupied cell or the outside of the
+  /// grid, metres (0 in an occupied cell): every point of p's cell is at least that far from both.
+  double WallClearance(const Vec2& p) const;
+
+  /// Whether any target but `self`, of the last SetTargets, has its centre within `distance_m` of `p`.
+  bool TargetWithin(const Vec2& p, double distance_m, int self) const;
+
   /// Indices of targets whose squares may lie within `radius_m` of `p`, except `self`.
   void Nearby(const Vec2& p, double radius_m, int self, std::vector<int>& out) const;
 

@@ -96,6 +96,9 @@ class World {
   /// Map events not yet applied (a closing one waits while a robot is in the way).
   size_t pending_map_events() const;
   const StepTimes& step_times() const { return step_times_; }
+  /// free_robots()[i] = 1 where robot i could touch nothing in the last tick, so moved outside
+  /// Box2D's solve (with physics.free_kinematics false: would have).
+  std::span<const uint8_t> free_robots() const { return free_; }
   const WorldDef& def() const { return def_; }
   const Ranger& ranger() const { return *ranger_; }
 
@@ -109,6 +112,7 @@ class World {
   void ApplyFailures();
   void ApplyMapEvents();
   void PlaceRobots(Rng& rng);
+  void FindFree();  // free_: the robots that can touch nothing in the coming tick
   void UpdateSensors();
   void UpdateTask();
 
@@ -124,6 +128,9 @@ class World {
   std::vector<RobotState> robots_;
   std::vector<Rng> noise_rng_;
   std::vector<RangeTarget> targets_;
+  bool ranger_has_targets_ = false;  // the ranger's buckets hold targets_ as they are now
+  std::vector<uint8_t> free_, free_candidates_;
+  std::vector<double> speeds_;
   std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
   std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
   std::vector<int> visit_order_;

@@ -90,6 +90,10 @@ struct PhysicsDef {
   /// Threads that read the sensors (ours: the readings are the same for any count); 0 = auto:
   /// one per hardware thread, at most kMaxThreads, and one per kRobotsPerThread robots.
   int threads = 0;
+  /// Box2D only where contacts are (ours): a robot that can touch nothing in the coming tick
+  /// leaves Box2D's solve and moves by Box2D's own integration of its demand (the same pose, bit
+  /// for bit); false = Box2D solves every robot.
+  bool free_kinematics = true;
   static constexpr int kMaxThreads = 8;
   static constexpr int kRobotsPerThread = 64;  // below this a thread's wake-up costs more than it saves
 };

@@ -1,0 +1,46 @@
+#include "free_motion.h"
+
+#include <cmath>
+
+namespace arena {
+
+namespace {
+// Box2D's contacts touch within the two polygons' skins (b2_polygonRadius each); the extra
+// centimetre covers the float rounding of the wall and robot coordinates
+constexpr double kTouch_m = 2 * b2_polygonRadius + 0.01;
+}  // namespace
+
+void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const double> speeds_mps,
+                    std::span<const uint8_t> candidates, const FreeMotionBounds& bounds, std::vector<uint8_t>& free) {
+  free.assign(squares.size(), 0);
+  const double r = bounds.circumradius_m;
+  for (size_t i = 0; i < squares.size(); ++i) {
+    if (!candidates[i]) continue;
+    const Vec2& c = squares[i].center_m;
+    const double reach = std::abs(speeds_mps[i]) * bounds.lead_s;
+    // the cell's clearance is a lower bound on the centre's distance to any wall
+    if (ranger.WallClearance(c) - r - reach <= kTouch_m) continue;
+    free[i] = !ranger.TargetWithin(c, 2 * r + reach + bounds.solved_reach_m + kTouch_m, int(i));
+  }
+}
+
+void StepAlone(b2Body& body, float speed_mps, float turn_radps, float dt_s) {
+  const b2Rot& q = body.GetTransform().q;
+  // b2Island::Solve adds the (zero) gravity and force terms and scales by the (unit) damping:
+  // the sum turns a -0 into +0, which the state hash sees, so it is kept
+  b2Vec2 v(speed_mps * q.c + 0.0f, speed_mps * q.s + 0.0f);
+  float w = turn_radps + 0.0f;
+  const b2Vec2 translation = dt_s * v;
+  if (b2Dot(translation, translation) > b2_maxTranslationSquared) v *= b2_maxTranslation / translation.Length();
+  const float rotation = dt_s * w;
+  if (rotation * rotation > b2_maxRotationSquared) w *= b2_maxRotation / b2Abs(rotation);
+  b2Vec2 c = body.GetWorldCenter();
+  c += dt_s * v;
+  float a = body.GetAngle();
+  a += dt_s * w;
+  body.SetTransform(c, a);  // b2Body::SynchronizeTransform's rotation: the same b2Rot::Set
+  body.SetLinearVelocity(v);
+  body.SetAngularVelocity(w);
+}
+
+}  // namespace arena
