@@ -186,6 +186,9 @@ void World::BuildPhysics() {
     bd.type = b2_dynamicBody;
     // no sleep: Box2D would skip a resting body, which the free robots' path (StepAlone) does not
     bd.allowSleep = false;
+    // outside the solve until the first step finds it is not free: disabling a body scans
+    // Box2D's buffer of moved proxies, which holds every fixture until that step
+    bd.enabled = false;
     bd.position = ToB2(r.position_m);
     bd.angle = float(r.angle_rad);
     bd.userData.pointer = bodies_.size() + 1;
@@ -304,9 +307,11 @@ void World::Step() {
     const bool solved = !(p.free_kinematics && free_[i]);
     if (bodies_[i]->IsEnabled() != solved) bodies_[i]->SetEnabled(solved);
   }
-  // velocity follows the demand at every substep
+  // velocity follows the demand at every substep; robots visited in bucket order (each body's
+  // step depends on itself only), so that neighbours' bodies share cached memory
+  const std::span<const int> order = ranger_->TargetsInBucketOrder();
   for (int s = 0; s < substeps_; ++s) {
-    for (size_t i = 0; i < robots_.size(); ++i) {
+    for (const int i : order) {
       const RobotState& r = robots_[i];
       b2Body* body = bodies_[i];
       const bool stopped = r.broken || r.failed;
