@@ -3,6 +3,10 @@
 #include <box2d/box2d.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <span>
+#include <vector>
+
 #include "arena/core/rng.h"
 
 namespace arena {
@@ -100,6 +104,50 @@ TEST(Ranger, WallAtKnownDistance) {
   EXPECT_DOUBLE_EQ(ranger.CastGrid(o, Heading(M_PI), 1.5), 1.5) << "nothing within range reads the maximum";
   EXPECT_NEAR(ranger.CastGrid(o, Heading(M_PI), 8.0), 2.0, 1e-9) << "the outside of the grid is a wall";
   EXPECT_DOUBLE_EQ(ranger.CastGrid({5.05, 5.0}, Heading(0.0), 8.0), 0.0) << "inside a wall reads 0";
+}
+
+// what free robots are decided by: the clearance (never more than the true distance to a wall or
+// the grid's edge) and the robots near a point
+TEST(Ranger, WallClearanceAndTargetsWithin) {
+  Rng rng(4, 0);
+  const OccupancyGrid g = ScatteredCells(200, 0.1, 150, rng);
+  const Ranger ranger(g, 0.3);
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2 p(rng.Uniform(0, 20), rng.Uniform(0, 20));
+    double nearest = std::min({p.x(), p.y(), 20 - p.x(), 20 - p.y()});
+    for (int y = 0; y < 200; ++y)
+      for (int x = 0; x < 200; ++x)
+        if (g.Occupied(x, y)) {
+          const Vec2 lo(0.1 * x, 0.1 * y), hi = lo + Vec2(0.1, 0.1);
+          nearest = std::min(nearest, (p.cwiseMax(lo).cwiseMin(hi) - p).norm());
+        }
+    ASSERT_LE(ranger.WallClearance(p), nearest + 1e-12) << p.transpose();
+    ASSERT_GE(ranger.WallClearance(p), nearest - 2 * 0.1 * std::sqrt(2.0)) << "within two cells' diagonals";
+  }
+  Ranger robots(g, 0.3);
+  robots.SetTargets(std::vector<RangeTarget>{{{5, 5}, 1, 0}, {{6, 5}, 1, 0}, {{15, 15}, 1, 0}});
+  EXPECT_TRUE(robots.TargetWithin({5, 5}, 1.01, 0));
+  EXPECT_FALSE(robots.TargetWithin({5, 5}, 0.99, 0));
+  EXPECT_FALSE(robots.TargetWithin({15, 15}, 5.0, 2)) << "not itself";
+}
+
+// robots are visited bucket by bucket, the buckets in Z-order
+TEST(Ranger, TargetsInBucketOrderFollowZOrder) {
+  OccupancyGrid g;
+  g.width = g.height = 220;  // 22 m: 4 x 4 buckets of 5.5 m
+  g.resolution_m = 0.1;
+  g.cells.assign(size_t(220) * 220, 0);
+  Ranger ranger(g, 0.3);
+  std::vector<RangeTarget> targets;
+  for (int by = 3; by >= 0; --by)
+    for (int bx = 3; bx >= 0; --bx) targets.push_back({{5.5 * bx + 2.75, 5.5 * by + 2.75}, 1, 0});
+  ranger.SetTargets(targets);
+  const std::span<const int> order = ranger.TargetsInBucketOrder();
+  ASSERT_EQ(order.size(), targets.size());
+  auto key = [&](int i) {
+    return MortonKey(uint32_t(targets[i].center_m.x() / 5.5), uint32_t(targets[i].center_m.y() / 5.5));
+  };
+  for (size_t k = 1; k < order.size(); ++k) EXPECT_LT(key(order[k - 1]), key(order[k]));
 }
 
 TEST(Ranger, GridCastAgreesWithBox2D) {

@@ -2,6 +2,18 @@
 
 namespace arena {
 
+uint64_t MortonKey(uint32_t x, uint32_t y) {
+  auto spread = [](uint64_t v) {
+    v = (v | (v << 16)) & 0x0000ffff0000ffffull;
+    v = (v | (v << 8)) & 0x00ff00ff00ff00ffull;
+    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0full;
+    v = (v | (v << 2)) & 0x3333333333333333ull;
+    v = (v | (v << 1)) & 0x5555555555555555ull;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1);
+}
+
 bool SquaresOverlap(const Vec2& ca, double angle_a, const Vec2& cb, double angle_b, double half_side) {
   const Vec2 d = cb - ca;
   const double dist2 = d.squaredNorm();

@@ -93,6 +93,12 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
 
   bw_ = std::max(1, int(std::ceil(grid.width_m() / kBucket_m)));
   bh_ = std::max(1, int(std::ceil(grid.height_m() / kBucket_m)));
+  std::vector<std::pair<uint64_t, int>> keyed(size_t(bw_) * bh_);
+  for (int by = 0; by < bh_; ++by)
+    for (int bx = 0; bx < bw_; ++bx) keyed[size_t(by) * bw_ + bx] = {MortonKey(uint32_t(bx), uint32_t(by)), by * bw_ + bx};
+  std::ranges::sort(keyed);
+  z_rank_.resize(keyed.size());
+  for (size_t rank = 0; rank < keyed.size(); ++rank) z_rank_[keyed[rank].second] = int(rank);
 }
 
 double Ranger::CastGrid(const Vec2& origin, const Vec2& dir, double max_m) const {
@@ -306,6 +312,13 @@ void Ranger::SetTargets(std::span<const RangeTarget> targets) {
   for (size_t i = 0; i < targets_.size(); ++i) order_[fill_[bucket_[i]]++] = int(i);
   bucketed_.resize(targets_.size());
   for (size_t k = 0; k < order_.size(); ++k) bucketed_[k] = targets_[order_[k]];
+  // the same buckets visited in Z-order: a counting sort by each bucket's rank
+  fill_.assign(z_rank_.size() + 1, 0);
+  for (size_t b = 0; b < z_rank_.size(); ++b) fill_[z_rank_[b] + 1] = start_[b + 1] - start_[b];
+  for (size_t r = 1; r < fill_.size(); ++r) fill_[r] += fill_[r - 1];
+  visit_.resize(targets_.size());
+  for (size_t b = 0; b < z_rank_.size(); ++b)
+    std::copy(order_.begin() + start_[b], order_.begin() + start_[b + 1], visit_.begin() + fill_[z_rank_[b]]);
 }
 
 int Ranger::BucketIndex(double offset_m, int count) const {

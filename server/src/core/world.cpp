@@ -35,20 +35,6 @@ struct Fnv {
   }
 };
 
-// Morton (Z-order) code of a cell: nearby cells get nearby codes
-uint64_t MortonKey(uint32_t x, uint32_t y) {
-  auto spread = [](uint64_t v) {
-    v &= 0xffffffffull;
-    v = (v | (v << 16)) & 0x0000ffff0000ffffull;
-    v = (v | (v << 8)) & 0x00ff00ff00ff00ffull;
-    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0full;
-    v = (v | (v << 2)) & 0x3333333333333333ull;
-    v = (v | (v << 1)) & 0x5555555555555555ull;
-    return v;
-  };
-  return spread(x) | (spread(y) << 1);
-}
-
 // Keeps each robot's count of touching contacts: Box2D calls BeginContact when a contact
 // starts touching and EndContact when it stops or is destroyed touching. Robot bodies carry
 // their index + 1 as user data, the map 0.

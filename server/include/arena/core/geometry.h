@@ -2,6 +2,7 @@
 // Small 2D helpers shared by the core: angles, rectangles and oriented squares.
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace arena {
@@ -19,6 +20,9 @@ inline double WrapAngle(double a) {
   a = std::remainder(a, 2 * kPi);
   return a <= -kPi ? a + 2 * kPi : a;
 }
+
+/// Morton (Z-order) code of a cell: cells near each other get codes near each other.
+uint64_t MortonKey(uint32_t x, uint32_t y);
 
 /// Unit vector for a heading in radians.
 inline Vec2 Heading(double angle_rad) { return {std::cos(angle_rad), std::sin(angle_rad)}; }

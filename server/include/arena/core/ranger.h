@@ -54,9 +54,9 @@ class Ranger {
   /// the nearest target square that beam hits within it, of all targets except `self`.
   void CastTargets(const Vec2& origin, std::span<const Vec2> dirs, int self, std::span<double> range) const;
 
-  /// The targets of the last SetTargets, bucket by bucket (row-major): visiting robots in this
-  /// order keeps the clearance field they read in cache.
-  std::span<const int> TargetsInBucketOrder() const { return order_; }
+  /// The targets of the last SetTargets, bucket by bucket, the buckets in Z-order (the Morton
+  /// order of their coordinates): visiting robots in this order keeps the map they read in cache.
+  std::span<const int> TargetsInBucketOrder() const { return visit_; }
 
   const OccupancyGrid& grid() const { return grid_; }
 
@@ -88,6 +88,8 @@ class Ranger {
   int bw_ = 0, bh_ = 0;
   std::vector<int> start_, order_;
   std::vector<int> bucket_, fill_;  // SetTargets' scratch: each target's bucket, the next free slots
+  std::vector<int> z_rank_;         // each bucket's place in Z-order
+  std::vector<int> visit_;          // the targets bucket by bucket in Z-order
   std::vector<RangeTarget> targets_;
   std::vector<RangeTarget> bucketed_;  // targets_[order_[k]] at k: a query reads whole rows of buckets in sequence
 
