@@ -32,10 +32,12 @@ target_link_libraries(arena_core PUBLIC Eigen3::Eigen arena::protocol PRIVATE bo
 
 # arena::render: pictures and videos of a world, the only OpenCV user
 if(ARENA_WITH_RENDER)
-  add_library(arena_render src/render/png_canvas.cpp)
+  add_library(arena_render src/render/png_canvas.cpp src/render/mjpeg_avi.cpp)
   add_library(arena::render ALIAS arena_render)
-  target_include_directories(arena_render PUBLIC include)
-  target_link_libraries(arena_render PUBLIC arena::core PRIVATE ${OpenCV_LIBS})
+  target_include_directories(arena_render PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
+  # OpenCV's drawing only: its image and video codecs would load ~230 more shared libraries at
+  # every start of arena-server (bench/README.md); PNG and MJPG are written with stb instead
+  target_link_libraries(arena_render PUBLIC arena::core PRIVATE opencv_core opencv_imgproc ${STB_LIBRARY})
 endif()
 
 # arena::net: sessions, ticks and the crumb channel over Boost.Asio

@@ -66,9 +66,21 @@ TEST(VideoRecorder, WritesOneFramePerTick) {
   cv::VideoCapture read(path.string());
   ASSERT_TRUE(read.isOpened());
   EXPECT_EQ(int(read.get(cv::CAP_PROP_FRAME_COUNT)), 12);
+  EXPECT_NEAR(read.get(cv::CAP_PROP_FPS), 10.0, 1e-6);
   cv::Mat frame;
-  ASSERT_TRUE(read.read(frame));
-  EXPECT_EQ(frame.cols, 200);
+  int frames = 0;
+  while (read.read(frame)) {
+    ++frames;
+    ASSERT_EQ(frame.cols, 200);
+    ASSERT_EQ(frame.rows, 100);
+    // the picture's colours, within JPEG's loss: grey walls, black free space
+    auto at = [&](double x, double y) { return frame.at<cv::Vec3b>(int(100 - y * 20), int(x * 20)); };
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(at(9.5, 4.5)[c], 150, 12) << "frame " << frames;
+      EXPECT_LE(at(7.0, 1.0)[c], 12) << "frame " << frames;
+    }
+  }
+  EXPECT_EQ(frames, 12);
   fs::remove(path);
 }
 

@@ -1,13 +1,14 @@
 #include "arena/render/png_canvas.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include <stb/stb_image_write.h>
+
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 #include <vector>
 
 #include "arena/core/snapshot.h"
 #include "arena/core/world.h"
+#include "mjpeg_avi.h"
 
 namespace arena {
 
@@ -75,13 +76,11 @@ int PngCanvas::height_px() const { return impl_->image.rows; }
 const unsigned char* PngCanvas::bgr() const { return impl_->image.data; }
 
 void PngCanvas::Save(const std::filesystem::path& path) const {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path.string(), impl_->image);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(path.string() + ": cannot write PNG: " + e.what());
-  }
-  if (!ok) throw std::runtime_error(path.string() + ": cannot write PNG");
+  // stb_image_write rather than OpenCV's image codecs: see mjpeg_avi.h
+  cv::Mat rgb;
+  cv::cvtColor(impl_->image, rgb, cv::COLOR_BGR2RGB);
+  if (!stbi_write_png(path.c_str(), rgb.cols, rgb.rows, 3, rgb.data, int(rgb.step)))
+    throw std::runtime_error(path.string() + ": cannot write PNG");
 }
 
 void SaveScreenshot(const World& world, const DrawOptions& options, const std::filesystem::path& path,
@@ -99,10 +98,9 @@ void SaveScreenshot(const WorldDef& def, const Snapshot& snapshot, const DrawOpt
 }
 
 struct VideoRecorder::Impl {
-  cv::VideoWriter writer;
+  std::unique_ptr<MjpegAviWriter> writer;
   Rect bounds;
   double scale;
-  int frames = 0;
 };
 
 VideoRecorder::VideoRecorder(const std::filesystem::path& path, const Rect& bounds, double fps, double pixels_per_m)
@@ -110,9 +108,7 @@ VideoRecorder::VideoRecorder(const std::filesystem::path& path, const Rect& boun
   impl_->bounds = bounds;
   impl_->scale = pixels_per_m;
   PngCanvas probe(bounds, pixels_per_m);
-  impl_->writer.open(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
-                     cv::Size(probe.width_px(), probe.height_px()));
-  if (!impl_->writer.isOpened()) throw std::runtime_error(path.string() + ": cannot open an MJPG video writer");
+  impl_->writer = std::make_unique<MjpegAviWriter>(path, probe.width_px(), probe.height_px(), fps);
 }
 
 VideoRecorder::~VideoRecorder() = default;
@@ -129,12 +125,8 @@ void VideoRecorder::AddFrame(const WorldDef& def, const Snapshot& snapshot, cons
   Write(canvas);
 }
 
-void VideoRecorder::Write(const PngCanvas& canvas) {
-  cv::Mat frame(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<unsigned char*>(canvas.bgr()));
-  impl_->writer.write(frame);
-  ++impl_->frames;
-}
+void VideoRecorder::Write(const PngCanvas& canvas) { impl_->writer->Write(canvas.bgr()); }
 
-int VideoRecorder::frames() const { return impl_->frames; }
+int VideoRecorder::frames() const { return impl_->writer->frames(); }
 
 }  // namespace arena

@@ -1,5 +1,5 @@
 #pragma once
-// OpenCV implementation of the core's Canvas: pictures (PNG) and videos (MJPG) of a world.
+// The core's Canvas on OpenCV's drawing: pictures (PNG) and videos (MJPG) of a world, both encoded by stb.
 #include <filesystem>
 #include <memory>
 
