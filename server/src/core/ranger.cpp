@@ -95,7 +95,8 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
   bh_ = std::max(1, int(std::ceil(grid.height_m() / kBucket_m)));
   std::vector<std::pair<uint64_t, int>> keyed(size_t(bw_) * bh_);
   for (int by = 0; by < bh_; ++by)
-    for (int bx = 0; bx < bw_; ++bx) keyed[size_t(by) * bw_ + bx] = {MortonKey(uint32_t(bx), uint32_t(by)), by * bw_ + bx};
+    for (int bx = 0; bx < bw_; ++bx)
+      keyed[size_t(by) * bw_ + bx] = {MortonKey(uint32_t(bx), uint32_t(by)), by * bw_ + bx};
   std::ranges::sort(keyed);
   z_rank_.resize(keyed.size());
   for (size_t rank = 0; rank < keyed.size(); ++rank) z_rank_[keyed[rank].second] = int(rank);

@@ -10,8 +10,8 @@ namespace arena {
 namespace {
 
 // AVI field offsets from the start of the file, for the values known only at the end
-constexpr std::streamoff kRiffSize = 4, kTotalFrames = 48, kLargestChunk = 60, kStreamLength = 140,
-                         kStreamBuffer = 144, kMoviSize = 216;
+constexpr std::streamoff kRiffSize = 4, kTotalFrames = 48, kLargestChunk = 60, kStreamLength = 140, kStreamBuffer = 144,
+                         kMoviSize = 216;
 
 void Put32(std::ostream& out, uint32_t v) {
   const char b[4] = {char(v), char(v >> 8), char(v >> 16), char(v >> 24)};
