@@ -66,19 +66,9 @@ TEST(FreeMotion, StepAloneIsBox2DsStepBitForBit) {
   }
 }
 
-// a 60 m x 30 m hall with pillars, robots all over it
 WorldDef Hall(int robots, double max_speed_mps) {
-  std::string text = "map:\n  ascii: |\n";
-  for (int y = 0; y < 30; ++y) {
-    std::string row(60, '.');
-    for (int x = 0; x < 60; ++x)
-      if (x == 0 || y == 0 || x == 59 || y == 29 || (x % 10 == 5 && y % 8 == 4)) row[x] = '#';
-    text += "    " + row + "\n";
-  }
-  text += "  resolution_m: 1.0\nzones:\n  - {name: home, min_m: [1, 1], max_m: [59, 29]}\n";
-  text += "robots:\n  count: " + std::to_string(robots) + "\n  max_speed_mps: " + std::to_string(max_speed_mps) + "\n";
-  text += "  sensors: [position, sonar]\n";
-  return ParseWorld(text, ".");
+  return testing::Hall("robots:\n  count: " + std::to_string(robots) +
+                       "\n  max_speed_mps: " + std::to_string(max_speed_mps) + "\n  sensors: [position, sonar]\n");
 }
 
 // top speed, weaving, turning on the spot (and creeping) when the front sonar sees something

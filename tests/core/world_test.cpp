@@ -296,22 +296,11 @@ TEST(World, BoxProfileClockIsNotRead) {
 
 // sensing on several threads reads exactly what one thread reads: same hash, same readings
 TEST(World, SensingThreadsGiveTheSameReadingsAsOne) {
-  // a 60 m x 30 m hall with pillars, robots starting all over it
-  std::string text = "map:\n  ascii: |\n";
-  for (int y = 0; y < 30; ++y) {
-    std::string row(60, '.');
-    for (int x = 0; x < 60; ++x)
-      if (x == 0 || y == 0 || x == 59 || y == 29 || (x % 10 == 5 && y % 8 == 4)) row[x] = '#';
-    text += "    " + row + "\n";
-  }
-  text += R"(  resolution_m: 1.0
-zones:
-  - {name: home, min_m: [1, 1], max_m: [59, 29]}
-  - {name: goal, min_m: [50, 1], max_m: [59, 29]}
+  // the hall with pillars, robots starting all over it
+  WorldDef def = testing::Hall(R"(  - {name: goal, min_m: [50, 1], max_m: [59, 29]}
 robots:
   count: 150
-)";
-  WorldDef def = ParseWorld(text, ".");
+)");
   def.noise.position_variance_m2 = 0.5;
   def.noise.compass_stddev_rad = 0.1;
   def.robots.sensors.Set(SensorId::kLaser, true);

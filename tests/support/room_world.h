@@ -37,4 +37,18 @@ robots:
                     ".");
 }
 
+/// A 60 m x 30 m hall with pillars (1 m cells) whose home zone is all of it, then `rest`: the
+/// other zones and the robots section, e.g. "robots:\n  count: 150\n".
+inline WorldDef Hall(const std::string& rest) {
+  std::string text = "map:\n  ascii: |\n";
+  for (int y = 0; y < 30; ++y) {
+    std::string row(60, '.');
+    for (int x = 0; x < 60; ++x)
+      if (x == 0 || y == 0 || x == 59 || y == 29 || (x % 10 == 5 && y % 8 == 4)) row[x] = '#';
+    text += "    " + row + "\n";
+  }
+  text += "  resolution_m: 1.0\nzones:\n  - {name: home, min_m: [1, 1], max_m: [59, 29]}\n";
+  return ParseWorld(text + rest, ".");
+}
+
 }  // namespace arena::testing
