@@ -76,7 +76,9 @@ int PngCanvas::height_px() const { return impl_->image.rows; }
 const unsigned char* PngCanvas::bgr() const { return impl_->image.data; }
 
 void PngCanvas::Save(const std::filesystem::path& path) const {
-  // stb_image_write rather than OpenCV's image codecs: see mjpeg_avi.h
+  // stb_image_write rather than OpenCV's image codecs: see mjpeg_avi.h. Its fastest deflate, as
+  // OpenCV's PNG default was: every trial writes a picture, and the size hardly changes
+  stbi_write_png_compression_level = 1;
   cv::Mat rgb;
   cv::cvtColor(impl_->image, rgb, cv::COLOR_BGR2RGB);
   if (!stbi_write_png(path.c_str(), rgb.cols, rgb.rows, 3, rgb.data, int(rgb.step)))
