@@ -370,7 +370,7 @@ void World::FindFree() {
   }
   // a solved robot moves at most its top speed, and pushes (Box2D's solver trading impulses,
   // its position correction) add a little: half again and 5 cm, checked by
-  // World.FreeRobotsTouchNothingInTheirTick in crowds at the paper worlds' speed
+  // FreeMotion.FreeRobotsTouchNothingInTheirTick in crowds at the paper worlds' speed
   const double lead_s = def_.physics.tick_s * (substeps_ - 1) / substeps_;
   const FreeMotionBounds bounds{.circumradius_m = 0.5 * def_.robots.footprint_m * std::numbers::sqrt2,
                                 .lead_s = lead_s,
