@@ -30,14 +30,16 @@ target_include_directories(arena_core PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(arena_core PUBLIC Eigen3::Eigen arena::protocol PRIVATE box2d::box2d yaml-cpp ${STB_LIBRARY}
                       Threads::Threads)
 
+find_package(ZLIB REQUIRED)
+
 # arena::render: pictures and videos of a world, the only OpenCV user
 if(ARENA_WITH_RENDER)
-  add_library(arena_render src/render/png_canvas.cpp src/render/mjpeg_avi.cpp)
+  add_library(arena_render src/render/png_canvas.cpp src/render/mjpeg_avi.cpp src/render/png_file.cpp)
   add_library(arena::render ALIAS arena_render)
   target_include_directories(arena_render PUBLIC include PRIVATE ${STB_INCLUDE_DIR})
   # OpenCV's drawing only: its image and video codecs would load ~230 more shared libraries at
-  # every start of arena-server (bench/README.md); PNG and MJPG are written with stb instead
-  target_link_libraries(arena_render PUBLIC arena::core PRIVATE opencv_core opencv_imgproc ${STB_LIBRARY})
+  # every start of arena-server (bench/README.md); PNG is written with zlib, MJPG with stb
+  target_link_libraries(arena_render PUBLIC arena::core PRIVATE opencv_core opencv_imgproc ${STB_LIBRARY} ZLIB::ZLIB)
 endif()
 
 # arena::net: sessions, ticks and the crumb channel over Boost.Asio
@@ -52,7 +54,6 @@ target_link_libraries(arena_net PUBLIC arena::core arena::protocol PRIVATE arena
                       spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
 
 # arena::record: recordings of runs (docs/recording.md), written by the server, read by arena-replay
-find_package(ZLIB REQUIRED)
 add_library(arena_record src/record/recording_format.cpp src/record/recording_writer.cpp
             src/record/recording_reader.cpp)
 add_library(arena::record ALIAS arena_record)

@@ -1,10 +1,11 @@
 // arena-bench: speed of the core alone (no sockets), measured by Google Benchmark, printed as CSV rows
-//   scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick
+//   scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick,free_fraction
 // on worlds like the easy map scaled to keep the density of 20 robots in 33.33 m square.
 // Scenario "paper": the sensors the paper's controllers use (pose, compass, speeds, sonar,
 // regions, landmarks); "table1": all of Table 1 including the 361-beam laser; "physics": no
-// sensors (Box2D alone, with robots that, sensing nothing, barely move). The last two columns
-// split each tick into its phases (World::step_times). With --console, Google Benchmark's own
+// sensors (Box2D alone, with robots that, sensing nothing, barely move). physics_ms_per_tick and
+// sensors_ms_per_tick split each tick into its phases (World::step_times); free_fraction is the mean share of robots
+// outside Box2D's solve (World::free_robots; --all-box2d: none). With --console, Google Benchmark's own
 // table, which also shows us_per_robot_tick; --benchmark_* options are Google Benchmark's.
 // With --accuracy it prints what fewer physics substeps cost in accuracy instead.
 #include <benchmark/benchmark.h>

@@ -1,7 +1,5 @@
 #include "arena/render/png_canvas.h"
 
-#include <stb/stb_image_write.h>
-
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
@@ -9,6 +7,7 @@
 #include "arena/core/snapshot.h"
 #include "arena/core/world.h"
 #include "mjpeg_avi.h"
+#include "png_file.h"
 
 namespace arena {
 
@@ -76,13 +75,7 @@ int PngCanvas::height_px() const { return impl_->image.rows; }
 const unsigned char* PngCanvas::bgr() const { return impl_->image.data; }
 
 void PngCanvas::Save(const std::filesystem::path& path) const {
-  // stb_image_write rather than OpenCV's image codecs: see mjpeg_avi.h. Its fastest deflate, as
-  // OpenCV's PNG default was: every trial writes a picture, and the size hardly changes
-  stbi_write_png_compression_level = 1;
-  cv::Mat rgb;
-  cv::cvtColor(impl_->image, rgb, cv::COLOR_BGR2RGB);
-  if (!stbi_write_png(path.c_str(), rgb.cols, rgb.rows, 3, rgb.data, int(rgb.step)))
-    throw std::runtime_error(path.string() + ": cannot write PNG");
+  WritePng(path, impl_->image.cols, impl_->image.rows, impl_->image.data, impl_->image.step);
 }
 
 void SaveScreenshot(const World& world, const DrawOptions& options, const std::filesystem::path& path,

@@ -1,5 +1,5 @@
 #pragma once
-// The core's Canvas on OpenCV's drawing: pictures (PNG) and videos (MJPG) of a world, both encoded by stb.
+// The core's Canvas on OpenCV's drawing: pictures (PNG, by zlib) and videos (MJPG, by stb) of a world.
 #include <filesystem>
 #include <memory>
 
