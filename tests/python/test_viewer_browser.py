@@ -15,14 +15,15 @@ import viewer_run
 SHOTS = arena_run.BIN.parent / "test-output" / "viewer"
 BODY = [(40, 180, 230), (250, 210, 40), (120, 120, 120)]  # plain, loaded, broken (viewer.js)
 
-# one script call, so that no frame arrives between reading the poses and the pixels
+# one script call, so that no frame arrives between reading the poses and the pixels; each robot's
+# pixel is on its axis behind the centre, clear of the heading line (ahead of the centre) and of
+# the outline (2 px wide, red, on a stalled robot)
 DRAWN = """
 const d = window.arena.drawn;
 if (!d) return null;
 const half = 0.5 * window.arena.map.footprint_m;
 return {tick: d.tick, robots: d.robots, pixels: d.robots.map(([x, y, a]) =>
-  window.arena.pixel(x - 0.6 * half * Math.cos(a) - 0.4 * half * Math.sin(a),
-                     y - 0.6 * half * Math.sin(a) + 0.4 * half * Math.cos(a)))};
+  window.arena.pixel(x - 0.4 * half * Math.cos(a), y - 0.4 * half * Math.sin(a)))};
 """
 # a click on a robot as the canvas drawn now shows it
 CLICK = """
