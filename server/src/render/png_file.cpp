@@ -45,12 +45,19 @@ void WritePng(const std::filesystem::path& path, int width, int height, const un
   std::vector<unsigned char> packed(packed_size);
   if (compress2(packed.data(), &packed_size, raw.data(), uLong(raw.size()), Z_BEST_SPEED) != Z_OK)
     throw std::runtime_error(path.string() + ": cannot compress the PNG");
-  const unsigned char header[13] = {
-      uint8_t(width >> 24),  uint8_t(width >> 16),  uint8_t(width >> 8),  uint8_t(width),
-      uint8_t(height >> 24), uint8_t(height >> 16), uint8_t(height >> 8), uint8_t(height),
-      8,  // bits per sample
-      2,  // colour type: RGB
-      0,  0, 0};  // deflate, adaptive filtering (type 0 on every row), no interlace
+  const unsigned char header[13] = {uint8_t(width >> 24),
+                                    uint8_t(width >> 16),
+                                    uint8_t(width >> 8),
+                                    uint8_t(width),
+                                    uint8_t(height >> 24),
+                                    uint8_t(height >> 16),
+                                    uint8_t(height >> 8),
+                                    uint8_t(height),
+                                    8,  // bits per sample
+                                    2,  // colour type: RGB
+                                    0,
+                                    0,
+                                    0};  // deflate, adaptive filtering (type 0 on every row), no interlace
   std::string file("\x89PNG\r\n\x1a\n", 8);
   Chunk(file, "IHDR", header, sizeof header);
   Chunk(file, "IDAT", packed.data(), packed_size);
