@@ -10,15 +10,16 @@ namespace {
 constexpr double kTouch_m = 2 * b2_polygonRadius + 0.01;
 }  // namespace
 
-void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const double> speeds_mps,
-                    std::span<const uint8_t> candidates, const FreeMotionBounds& bounds, std::vector<uint8_t>& free) {
+void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const RobotState> robots,
+                    const FreeMotionBounds& bounds, std::vector<uint8_t>& free) {
   free.assign(squares.size(), 0);
   const double r = bounds.circumradius_m;
   // in the ranger's bucket order: neighbours read the same part of the clearance field
   for (const int i : ranger.TargetsInBucketOrder()) {
-    if (!candidates[i]) continue;
+    const RobotState& robot = robots[i];
+    if (robot.failed) continue;
     const Vec2& c = squares[i].center_m;
-    const double reach = std::abs(speeds_mps[i]) * bounds.lead_s;
+    const double reach = robot.broken ? 0.0 : std::abs(robot.demand_speed_mps) * bounds.lead_s;
     // the cell's clearance is a lower bound on the centre's distance to any wall
     if (ranger.WallClearance(c) - r - reach <= kTouch_m) continue;
     free[i] = !ranger.TargetWithin(c, 2 * r + reach + bounds.solved_reach_m + kTouch_m, i);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "arena/core/ranger.h"
+#include "arena/core/world.h"
 
 namespace arena {
 
@@ -23,11 +24,11 @@ struct FreeMotionBounds {
   double solved_reach_m = 0;
 };
 
-/// free[i] = 1 where robot i, a candidate, moving at |speeds_mps[i]| and starting from
-/// squares[i], can touch no wall and no robot at the start of any step of the coming tick; the
-/// ranger must hold the same squares as targets (SetTargets).
-void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const double> speeds_mps,
-                    std::span<const uint8_t> candidates, const FreeMotionBounds& bounds, std::vector<uint8_t>& free);
+/// free[i] = 1 where robot i, at squares[i] and moving by its demand, can touch no wall and no
+/// robot at the start of any step of the coming tick; never for a failed robot (a static obstacle,
+/// which Box2D keeps). The ranger must hold the same squares as targets (SetTargets).
+void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const RobotState> robots,
+                    const FreeMotionBounds& bounds, std::vector<uint8_t>& free);
 
 /// One Box2D step of `dt_s` for a body Box2D does not solve: its velocity set from its heading
 /// (as World::Step sets a solved body's), then b2Island::Solve's arithmetic for a body alone in

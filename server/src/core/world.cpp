@@ -360,14 +360,6 @@ void World::FindFree() {
     ranger_->SetTargets(targets_);
     ranger_has_targets_ = true;
   }
-  const size_t n = robots_.size();
-  speeds_.resize(n);
-  free_candidates_.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const RobotState& r = robots_[i];
-    speeds_[i] = r.broken ? 0.0 : r.demand_speed_mps;
-    free_candidates_[i] = !r.failed;  // a failed robot is a static obstacle, which Box2D keeps
-  }
   // a solved robot moves at most its top speed, and pushes (Box2D's solver trading impulses,
   // its position correction) add a little: half again and 5 cm, checked by
   // FreeMotion.FreeRobotsTouchNothingInTheirTick in crowds at the paper worlds' speed
@@ -375,7 +367,7 @@ void World::FindFree() {
   const FreeMotionBounds bounds{.circumradius_m = 0.5 * def_.robots.footprint_m * std::numbers::sqrt2,
                                 .lead_s = lead_s,
                                 .solved_reach_m = lead_s > 0 ? 1.5 * def_.robots.max_speed_mps * lead_s + 0.05 : 0.0};
-  FindFreeRobots(*ranger_, targets_, speeds_, free_candidates_, bounds, free_);
+  FindFreeRobots(*ranger_, targets_, robots_, bounds, free_);
 }
 
 void World::UpdateSensors() {

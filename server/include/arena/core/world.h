@@ -129,8 +129,7 @@ class World {
   std::vector<Rng> noise_rng_;
   std::vector<RangeTarget> targets_;
   bool ranger_has_targets_ = false;  // the ranger's buckets hold targets_ as they are now
-  std::vector<uint8_t> free_, free_candidates_;
-  std::vector<double> speeds_;
+  std::vector<uint8_t> free_;
   std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
   std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
   std::vector<int> visit_order_;
