@@ -107,6 +107,12 @@ void CodecDecodeSensor(benchmark::State& state) {
   Label(state, line);
 }
 
+void CodecDecodeSensorTree(benchmark::State& state) {
+  const std::string& line = SensorLine(state.range(0) != 0);
+  for (auto _ : state) benchmark::DoNotOptimize(detail::DecodeServerGeneralForTest(line));
+  Label(state, line);
+}
+
 // the parse step alone, text to tree
 
 void ParseTreeCodec(benchmark::State& state) {
@@ -327,6 +333,7 @@ BENCHMARK(CodecDecodeDemand)->ArgName("crumbs")->Arg(0)->Arg(1);
 BENCHMARK(CodecDecodeDemandTree)->ArgName("crumbs")->Arg(0)->Arg(1);
 BENCHMARK(SimdjsonDecodeDemand)->ArgName("crumbs")->Arg(0)->Arg(1);
 BENCHMARK(CodecDecodeSensor)->ArgName("laser")->Arg(0)->Arg(1);
+BENCHMARK(CodecDecodeSensorTree)->ArgName("laser")->Arg(0)->Arg(1);
 BENCHMARK(SimdjsonDecodeSensor)->ArgName("laser")->Arg(0)->Arg(1);
 BENCHMARK(ParseTreeCodec)->ArgName("sensor")->Arg(0)->Arg(1);
 BENCHMARK(ParseTreeNlohmannPlain)->ArgName("sensor")->Arg(0)->Arg(1);

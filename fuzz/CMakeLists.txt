@@ -16,6 +16,7 @@ endfunction()
 
 arena_fuzzer(fuzz_client_decode LIBS arena::protocol)
 arena_fuzzer(fuzz_server_decode LIBS arena::protocol)
+target_include_directories(fuzz_server_decode PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src)  # the fast path's test hooks
 arena_fuzzer(fuzz_datagram_decode LIBS arena::protocol)
 arena_fuzzer(fuzz_line_framer LIBS arena::protocol)
 arena_fuzzer(fuzz_world_yaml LIBS arena::core)

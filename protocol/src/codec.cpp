@@ -2,6 +2,7 @@
 
 #include <simdjson.h>
 
+#include <algorithm>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -492,6 +493,151 @@ bool FastDecodeDemand(std::string_view text, Demand& out) {
   return seen == kAll;
 }
 
+// the sensor fast path (what every controller reads every tick): the fields read straight from
+// simdjson's tree, without copying it into nlohmann's. It takes only what the general decoder
+// reads the same way (integers as integers, no repeated field, every check passed); anything
+// else returns false and the general decoder decides.
+bool FastNumber(simdjson::dom::element value, double& out) {
+  return value.is_number() && value.get_double().get(out) == simdjson::SUCCESS && std::isfinite(out);
+}
+
+bool FastInteger(simdjson::dom::element value, std::int64_t max, std::int64_t& out) {
+  return value.get_int64().get(out) == simdjson::SUCCESS && out >= 0 && out <= max;
+}
+
+template <std::size_t N>
+bool FastNumbers(simdjson::dom::element value, std::optional<std::array<double, N>>& out) {
+  simdjson::dom::array array;
+  if (value.get_array().get(array) != simdjson::SUCCESS || array.size() != N) return false;
+  std::array<double, N> numbers;
+  std::size_t i = 0;
+  for (const simdjson::dom::element item : array)
+    if (!FastNumber(item, numbers[i++])) return false;
+  out = numbers;
+  return true;
+}
+
+bool FastDecodeSensor(std::string_view text, Sensor& out) {
+  simdjson::dom::element root;
+  simdjson::dom::object object;
+  if (!detail::FastParse(text, root) || root.get_object().get(object) != simdjson::SUCCESS) return false;
+  static constexpr std::string_view kKeys[] = {"type",
+                                               "robot",
+                                               "tick",
+                                               "time_s",
+                                               "position_m",
+                                               "heading_rad",
+                                               "speed_mps",
+                                               "turn_rate_radps",
+                                               "sonar_m",
+                                               "laser_m",
+                                               "regions",
+                                               "home_bearing_rad",
+                                               "goal_bearing_rad",
+                                               "loaded",
+                                               "stalled",
+                                               "deliveries",
+                                               "failed",
+                                               "crumbs_due"};
+  constexpr std::uint32_t kRequired = 1u << 0 | 1u << 1 | 1u << 2 | 1u << 3 | 1u << 13 | 1u << 14 | 1u << 15;
+  std::uint32_t seen = 0;
+  for (const simdjson::dom::key_value_pair member : object) {
+    const auto found = std::ranges::find(kKeys, member.key);
+    if (found == std::end(kKeys)) continue;  // unknown fields are ignored, as the general decoder does
+    const auto field = static_cast<unsigned>(found - std::begin(kKeys));
+    if ((seen & (1u << field)) != 0) return false;  // repeated: the general decoder takes the last one
+    seen |= 1u << field;
+    const simdjson::dom::element value = member.value;
+    if (value.is_null()) {
+      // an optional field's null reads as its absence; a required one's is an error
+      if ((kRequired & (1u << field)) != 0) return false;
+      continue;
+    }
+    std::int64_t integer = 0;
+    double number = 0.0;
+    bool ok = true;
+    switch (field) {
+      case 0: {
+        std::string_view type;
+        ok = value.get_string().get(type) == simdjson::SUCCESS && type == "sensor";
+        break;
+      }
+      case 1:
+        ok = FastInteger(value, INT_MAX, integer);
+        out.robot = static_cast<int>(integer);
+        break;
+      case 2:
+        ok = FastInteger(value, INT64_MAX, out.tick);
+        break;
+      case 3:
+        ok = FastNumber(value, out.time_s) && out.time_s >= 0.0;
+        break;
+      case 4:
+        ok = FastNumbers(value, out.position_m);
+        break;
+      case 5:
+      case 6:
+      case 7:
+      case 11:
+      case 12:
+        ok = FastNumber(value, number);
+        (field == 5    ? out.heading_rad
+         : field == 6  ? out.speed_mps
+         : field == 7  ? out.turn_rate_radps
+         : field == 11 ? out.home_bearing_rad
+                       : out.goal_bearing_rad) = number;
+        break;
+      case 8:
+        ok = FastNumbers(value, out.sonar_m);
+        break;
+      case 9:
+        ok = FastNumbers(value, out.laser_m);
+        break;
+      case 10: {
+        simdjson::dom::array array;
+        ok = value.get_array().get(array) == simdjson::SUCCESS && array.size() == kRegionCount;
+        std::array<bool, kRegionCount> regions{};
+        std::size_t i = 0;
+        if (ok)
+          for (const simdjson::dom::element item : array)
+            ok = ok && item.get_bool().get(regions[i++]) == simdjson::SUCCESS;
+        out.regions = regions;
+        break;
+      }
+      case 13:
+      case 14:
+      case 16:
+        ok = value.get_bool().get(field == 13   ? out.loaded
+                                  : field == 14 ? out.stalled
+                                                : out.failed) == simdjson::SUCCESS;
+        break;
+      case 15:
+        ok = FastInteger(value, INT_MAX, integer);
+        out.deliveries = static_cast<int>(integer);
+        break;
+      default: {
+        simdjson::dom::array list;
+        ok = value.get_array().get(list) == simdjson::SUCCESS;
+        if (!ok) return false;
+        std::vector<DatagramId> ids;
+        ids.reserve(list.size());
+        for (const simdjson::dom::element item : list) {
+          simdjson::dom::array pair;
+          std::int64_t sender = 0, seq = 0;
+          ok = ok && item.get_array().get(pair) == simdjson::SUCCESS && pair.size() == 2 &&
+               FastInteger(pair.at(0).value_unsafe(), INT_MAX, sender) &&
+               FastInteger(pair.at(1).value_unsafe(), UINT32_MAX, seq);
+          if (!ok) break;
+          ids.push_back({static_cast<int>(sender), static_cast<std::uint32_t>(seq)});
+        }
+        out.crumbs_due = std::move(ids);
+      }
+    }
+    if (!ok) return false;
+  }
+  return (seen & kRequired) == kRequired;
+}
+
 // shared front half of both decoders: length, JSON, object, type
 struct Parsed {
   Json tree;
@@ -688,9 +834,10 @@ DecodeResult<ClientMessage> DecodeClient(std::string_view line) {
   return DecodeClientGeneral(line);
 }
 
-DecodeResult<ServerMessage> DecodeServer(std::string_view line) {
+namespace {
+
+DecodeResult<ServerMessage> DecodeServerGeneral(std::string_view line) {
   try {
-    line = StripTerminator(line);
     Parsed parsed;
     if (auto error = ParseLine(line, parsed)) return *std::move(error);
     const Json& o = parsed.tree;
@@ -709,7 +856,25 @@ DecodeResult<ServerMessage> DecodeServer(std::string_view line) {
   }
 }
 
+}  // namespace
+
+DecodeResult<ServerMessage> DecodeServer(std::string_view line) {
+  line = StripTerminator(line);
+  // the common case, a sensor message, skips the tree
+  if (line.size() <= kMaxLineBytes) {
+    Sensor sensor;
+    if (FastDecodeSensor(line, sensor)) return ServerMessage{std::move(sensor)};
+  }
+  return DecodeServerGeneral(line);
+}
+
 namespace detail {
+
+bool FastDecodeSensorForTest(std::string_view line, Sensor& out) { return FastDecodeSensor(line, out); }
+
+DecodeResult<ServerMessage> DecodeServerGeneralForTest(std::string_view line) {
+  return DecodeServerGeneral(StripTerminator(line));
+}
 
 bool FastDecodeDemandForTest(std::string_view line, Demand& out) { return FastDecodeDemand(line, out); }
 

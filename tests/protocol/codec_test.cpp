@@ -677,6 +677,139 @@ TEST(DemandFastPath, AgreesWithGeneralDecoderOnMutations) {
   EXPECT_GT(fast_taken, 1000);
 }
 
+// the fast path for sensor messages must agree with the general decoder on every input
+
+void ExpectSensorFastPathAgrees(const std::string& line) {
+  const auto general = detail::DecodeServerGeneralForTest(line);
+  Sensor fast;
+  if (detail::FastDecodeSensorForTest(line, fast)) {
+    ASSERT_TRUE(general.ok()) << "fast path accepted what the general decoder refuses: " << line << "\n -> "
+                              << general.error().message;
+    // compared as encoded text too, which keeps the sign of a zero
+    ASSERT_EQ(ServerMessage{fast}, general.value()) << line;
+    ASSERT_EQ(Encode(ServerMessage{fast}), Encode(general.value())) << line;
+  }
+  const auto pub = DecodeServer(line);
+  ASSERT_EQ(pub.ok(), general.ok()) << line;
+  if (pub.ok()) {
+    ASSERT_EQ(pub.value(), general.value()) << line;
+  } else {
+    ASSERT_EQ(pub.error(), general.error()) << line;
+  }
+}
+
+TEST(SensorFastPath, TakesWhatTheServerSends) {
+  Sensor bare;
+  Sensor negative_zero = FullSensor();
+  negative_zero.speed_mps = -0.0;
+  negative_zero.failed = true;
+  negative_zero.crumbs_due = std::vector<DatagramId>{};
+  for (const Sensor& s : {FullSensor(), bare, negative_zero}) {
+    std::string line;
+    EncodeSensor(s, line);
+    Sensor fast;
+    ASSERT_TRUE(detail::FastDecodeSensorForTest(line, fast)) << line;
+    EXPECT_EQ(fast, s);
+    EXPECT_EQ(std::signbit(fast.speed_mps.value_or(1.0)), std::signbit(s.speed_mps.value_or(1.0)));
+    ExpectSensorFastPathAgrees(line);
+  }
+  // other server messages are the general decoder's
+  for (const ServerMessage& m : SampleServerMessages()) {
+    Sensor fast;
+    EXPECT_EQ(detail::FastDecodeSensorForTest(Encode(m), fast), std::holds_alternative<Sensor>(m)) << Encode(m);
+  }
+}
+
+TEST(SensorFastPath, AgreesWithGeneralDecoderOnVariants) {
+  const std::string head = "{\"type\":\"sensor\",\"robot\":3,\"tick\":17,\"time_s\":1.7,";
+  const std::string task = "\"loaded\":false,\"stalled\":true,\"deliveries\":2";
+  const std::vector<std::string> tails = {
+      task + "}",
+      task + ",\"robot\":4}",
+      task + ",\"heading_rad\":null}",
+      task + ",\"heading_rad\":1,\"heading_rad\":null}",
+      task + ",\"heading_rad\":\"north\"}",
+      task + ",\"heading_rad\":1e400}",
+      task + ",\"sonar_m\":[1,2,3,4,5,6]}",
+      task + ",\"sonar_m\":[1,2,3,4,5,6,7]}",
+      task + ",\"sonar_m\":[1,2,3,4,5,6,null]}",
+      task + ",\"sonar_m\":null}",
+      task + ",\"position_m\":[1.5,-0.0]}",
+      task + ",\"position_m\":{\"x\":1}}",
+      task + ",\"regions\":[true,false,false,false,false,false,false,false]}",
+      task + ",\"regions\":[true,false,false,false,false,false,false,0]}",
+      task + ",\"regions\":[true,false]}",
+      task + ",\"regions\":true}",
+      task + ",\"failed\":null}",
+      task + ",\"failed\":true}",
+      task + ",\"failed\":1}",
+      task + ",\"crumbs_due\":[[1,2],[3,4294967295]]}",
+      task + ",\"crumbs_due\":[[1,2],[3,4294967296]]}",
+      task + ",\"crumbs_due\":[[1,2,3]]}",
+      task + ",\"crumbs_due\":[[1.0,2]]}",
+      task + ",\"crumbs_due\":[]}",
+      task + ",\"crumbs_due\":null}",
+      task + ",\"crumbs_due\":{}}",
+      task + ",\"unknown\":{\"nested\":[1,2]}}",
+      task + ",\"deliveries\":3}",
+      "\"loaded\":false,\"stalled\":true}",
+      "\"loaded\":null,\"stalled\":true,\"deliveries\":2}",
+      "\"loaded\":false,\"stalled\":true,\"deliveries\":2.0}",
+      "\"loaded\":false,\"stalled\":true,\"deliveries\":-1}",
+      "\"loaded\":false,\"stalled\":true,\"deliveries\":2147483648}",
+      task + "} x",
+      task + ",}",
+      task,
+  };
+  for (const std::string& tail : tails) ExpectSensorFastPathAgrees(head + tail);
+  for (const std::string& line : {
+           "{\"type\":\"sensor\",\"robot\":3.0,\"tick\":1,\"time_s\":0," + task + "}",
+           "{\"type\":\"sensor\",\"robot\":-0,\"tick\":1,\"time_s\":0," + task + "}",
+           "{\"type\":\"sensor\",\"robot\":1,\"tick\":9223372036854775808,\"time_s\":0," + task + "}",
+           "{\"type\":\"sensor\",\"robot\":1,\"tick\":1,\"time_s\":-0.5," + task + "}",
+           "{\"type\":\"sensor\",\"robot\":1,\"tick\":1,\"time_s\":-0.0," + task + "}",
+           "{\"type\":\"sens\\u006fr\",\"robot\":1,\"tick\":1,\"time_s\":0," + task + "}",
+           "{\"type\":\"end\",\"robot\":1,\"tick\":1,\"time_s\":0," + task + "}",
+           "{\"robot\":1,\"tick\":1,\"time_s\":0," + task + "}",
+           std::string("[1,2]"),
+           std::string(""),
+       })
+    ExpectSensorFastPathAgrees(line);
+}
+
+TEST(SensorFastPath, AgreesWithGeneralDecoderOnMutations) {
+  std::mt19937 rng(2026);
+  Sensor s = FullSensor();
+  s.laser_m.reset();
+  std::string base;
+  EncodeSensor(s, base);
+  const std::string alphabet = "{}[]\":,.-+eE0123456789 tfnrulasedmpy\\\xc3\xff";
+  int fast_taken = 0;
+  for (int round = 0; round < 20000; ++round) {
+    std::string line = base;
+    const int edits = 1 + static_cast<int>(rng() % 3);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = rng() % (line.size() + 1);
+      switch (rng() % 3) {
+        case 0:
+          if (at < line.size()) line.erase(at, 1);
+          break;
+        case 1:
+          line.insert(at, 1, alphabet[rng() % alphabet.size()]);
+          break;
+        default:
+          if (at < line.size()) line[at] = alphabet[rng() % alphabet.size()];
+      }
+    }
+    Sensor d;
+    fast_taken += detail::FastDecodeSensorForTest(line, d) ? 1 : 0;
+    ExpectSensorFastPathAgrees(line);
+    if (HasFatalFailure()) return;
+  }
+  // the mutations must leave enough valid messages for the comparison to mean something
+  EXPECT_GT(fast_taken, 1000);
+}
+
 // robustness: garbage in, typed errors out, never an exception or a crash
 
 TEST(Robustness, GarbageNeverThrows) {
