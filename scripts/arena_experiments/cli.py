@@ -72,6 +72,9 @@ def parse_args(argv):
     ap.add_argument("--preset", choices=tuple(params.presets()), default="paper-figures",
                     help="controller settings (scripts/arena_experiments/parameters.yaml): paper-figures "
                          "(the defaults, fitted to Figure 5) or paper-text (the paper's words, Pioneer speed)")
+    ap.add_argument("--record", action="store_true",
+                    help="keep every trial's recording (DIR/recording.jsonl.gz); by default the sweep "
+                         "records none and the report reruns its Figure 3 trials with one")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--no-analysis", action="store_true", help="run the sweep only")
     return ap.parse_args(argv)
@@ -82,7 +85,7 @@ def _spec(a) -> SweepSpec:
         quick=a.quick, worlds=a.worlds, controllers=a.controllers, group_sizes=a.robots,
         noise_levels=a.noise, seeds=list(range(1, a.seeds + 1)) if a.seeds else None,
         window_s=a.window, time_limit_s=a.time_limit, experiments=a.experiments,
-        settings=params.preset_settings(a.preset), preset=a.preset)
+        settings=params.preset_settings(a.preset), preset=a.preset, record=a.record or None)
 
 
 def main(argv=None) -> int:
@@ -173,6 +176,7 @@ def main(argv=None) -> int:
 
 def analyze(out_dir, results_path, spec, tasks, argv, machine, sweep, t_start) -> int:
     from . import analysis, claims as cl, figures
+    from .replays import record_chosen
     from .report import load_runs, timing_breakdown, write_report
 
     t0 = time.monotonic()
@@ -180,13 +184,14 @@ def analyze(out_dir, results_path, spec, tasks, argv, machine, sweep, t_start) -
     worlds = [w for w in spec.worlds]
     tables = analysis.write_tables(out_dir, df, worlds, spec.group_sizes)
     figs = figures.make_all(df, worlds, out_dir) if len(df) else {}
+    replays = record_chosen(out_dir, results_path, figs.get("fig3", {}).get("chosen", {}))
     claims = cl.evaluate(tables["summary1"], tables["summary2"], tables["tests"], worlds,
                          spec.group_sizes, spec.noise_levels)
     timing = timing_breakdown(df)
     runs = load_runs(out_dir)
     report = write_report(out_dir, spec=spec, argv=argv, machine=machine, sweep=sweep, runs=runs,
                           df=df, info=info, tables=tables, figures=figs, claims=claims,
-                          timing=timing)
+                          timing=timing, replays=replays)
     analysis_s = time.monotonic() - t0
     total_s = time.monotonic() - t_start
     timing_out = {"total_wall_s": total_s, "analysis_wall_s": analysis_s,

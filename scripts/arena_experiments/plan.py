@@ -115,6 +115,9 @@ class SweepSpec:
     quick: bool = False
     settings: tuple = ()  # controller settings (a preset), params.normalize form
     preset: str = "paper-figures"
+    # every trial's recording (arena-trial's own default); without it the sweep records none and
+    # the report reruns its Figure 3 trials with one (replays.py)
+    record: bool = False
 
     @staticmethod
     def make(quick: bool = False, **overrides) -> "SweepSpec":
@@ -135,7 +138,7 @@ class SweepSpec:
                 "seeds": list(self.seeds), "window_s": self.window_s,
                 "time_limit_s": self.time_limit_s, "experiments": list(self.experiments),
                 "quick": self.quick, "preset": self.preset,
-                "settings": [list(x) for x in self.settings]}
+                "settings": [list(x) for x in self.settings], "record": self.record}
 
 
 def build_plan(spec: SweepSpec) -> list[Task]:
@@ -167,7 +170,8 @@ def build_plan(spec: SweepSpec) -> list[Task]:
     tasks = [Task(world=w, controller=c, robots=n, noise_variance=v, seed=s,
                   window_s=norm_float(spec.window_s), time_limit_s=norm_float(spec.time_limit_s),
                   experiments=tuple(sorted(members[(w, c, n, v, s)])),
-                  settings=for_controller(spec.settings, c))
+                  settings=for_controller(spec.settings, c),
+                  extra_args=() if spec.record else ("--no-record",))
              for (w, c, n, v, s) in order]
     # big trials first: the pool's tail is then made of short trials (better load balance)
     tasks.sort(key=lambda t: -t.robots)

@@ -73,7 +73,7 @@ def _fig(rel: str, alt: str) -> str:
 
 
 def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, tables, figures,
-                 claims, timing) -> str:
+                 claims, timing, replays=None) -> str:
     L = []
     now = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     mode = "--quick (indicative only: 3 seeds, 30 s window)" if spec.quick else "full"
@@ -100,6 +100,9 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
                  f"{sweep.jobs}" + (" — INTERRUPTED" if sweep.interrupted else ""))
         L.append(f"- controllers: {PACKED}; lockstep makes a packed trial the same run as one process "
                  "per robot")
+        L.append("- recordings: " + ("every trial's (`--record`)" if getattr(spec, "record", False) else
+                                     "none in the sweep (`arena-trial --no-record`); the Figure 3 trials "
+                                     "were run again with one (below)"))
     if runs:
         tot = sum(r.get("sweep_wall_s", 0.0) for r in runs)
         tr = sum(r.get("ran", 0) for r in runs)
@@ -171,13 +174,17 @@ def write_report(out_dir: str, *, spec, argv, machine, sweep, runs, df, info, ta
         L.append("Figure 3 trials (deliveries nearest the median of noiseless Ant at the largest "
                  "group size): " + "; ".join(
                      f"{w}: `{v['trial_dir']}` (deliveries: {v['deliveries']})" for w, v in f3.items()) + "\n")
-        # each trial's recording (arena-trial writes one unless --no-record) opens in the viewer
-        replays = [(w, os.path.join(out_dir, v["trial_dir"], "recording.jsonl.gz")) for w, v in f3.items()]
-        replays = [(w, p) for w, p in replays if os.path.exists(p)]
-        if replays:
-            L.append("Watch them in the browser viewer (docs/viewer.md):\n")
-            L += [f"- {w}: `build/bin/arena-replay {p}`" for w, p in replays]
+        # their recordings (the sweep's, or a rerun's: replays.py) open in the viewer
+        shown = [(w, v) for w, v in (replays or {}).items() if v.get("path")]
+        if shown:
+            L.append("Watch them in the browser viewer (docs/viewer.md); a recording under `replay/` is "
+                     "the trial run again with a recording, its state hash checked against the sweep's:\n")
+            L += [f"- {w}: `build/bin/arena-replay {v['path']}`"
+                  + ("" if v["same"] else f" — **not the sweep's run: {v['error']}**") for w, v in shown]
             L.append("")
+        for w, v in (replays or {}).items():
+            if not v.get("path"):
+                L.append(f"- {w}: no recording: {v['error']}\n")
     f8 = figures.get("fig8", {}).get("info", {})
     if f8:
         parts = []

@@ -50,6 +50,7 @@ def main():
     ap.add_argument("--time-limit", type=float, default=720.0)
     ap.add_argument("--controller-arg", action="append", default=[])
     ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--no-record", action="store_true")
     a = ap.parse_args()
     time.sleep(float(os.environ.get("FAKE_TRIAL_SLEEP", "0.02")))
     fail = {int(s) for s in os.environ.get("FAKE_TRIAL_FAIL_SEEDS", "").split(",") if s.strip()}

@@ -81,6 +81,11 @@ def test_quick_sweep_real_end_to_end(tmp_path, cli_env):
     # the report's command for each Figure 3 trial opens its recording (here: renders from it)
     replays = re.findall(r"`build/bin/arena-replay (\S+)`", report)
     assert len(replays) == 2, report
+    # the sweep records no trial: the Figure 3 trials were run again with a recording, the same runs
+    assert all(os.sep + "replay" + os.sep in p for p in replays), replays
+    assert "not the sweep's run" not in report and "no recording" not in report
+    assert not any(name == "recording.jsonl.gz" and os.path.basename(d) != "replay"
+                   for d, _, names in os.walk(os.path.join(out, "trials")) for name in names)
     for i, path in enumerate(replays):
         shot = str(tmp_path / f"replay{i}.png")
         done = subprocess.run([str(arena_run.BIN / "arena-replay"), path, "--screenshot", "1", shot],
