@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "arena/core/rng.h"
+#include "arena/core/world_def.h"
 
 namespace arena {
 namespace {
@@ -224,11 +225,14 @@ TEST(Ranger, RobotsAreSeenExactly) {
 }
 
 TEST(Ranger, FanSweepEqualsBeamByBeamCasting) {
-  // the laser's fan sweep must give what tracing each beam gives, walls and grid edge alike
+  // the laser's fan sweep must give what tracing each beam gives, walls and grid edge alike;
+  // the hard map's walls are several cells thick, so that the sweep's skipping of cells that
+  // face away from the origin is exercised
   const OccupancyGrid boulders = GridFromAscii(kBoulders, 0.25, Vec2(-3.0, 1.0));
   Rng rng(21);
   const OccupancyGrid open = ScatteredCells(300, 0.1, 400, rng);
-  for (const OccupancyGrid* g : std::vector<const OccupancyGrid*>{&boulders, &open}) {
+  const OccupancyGrid hard = LoadWorldFile(std::string(ARENA_SOURCE_DIR) + "/maps/hard.yaml").grid;
+  for (const OccupancyGrid* g : std::vector<const OccupancyGrid*>{&boulders, &open, &hard}) {
     Ranger ranger(*g, 0.3);
     const Rect b = g->Bounds();
     for (int i = 0; i < 300; ++i) {

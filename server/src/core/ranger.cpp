@@ -71,18 +71,17 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
   // boundary cells, counting-sorted into buckets (the ring outside the grid included)
   ebw_ = std::max(1, int(std::ceil(grid.width_m() / edge_bucket_m_)) + 2);
   ebh_ = std::max(1, int(std::ceil(grid.height_m() / edge_bucket_m_)) + 2);
-  std::vector<std::pair<int, std::array<int32_t, 2>>> edges;
+  std::vector<std::pair<int, EdgeCell>> edges;
   for (int y = -1; y <= grid.height; ++y)
     for (int x = -1; x <= grid.width; ++x) {
       if (!grid.Occupied(x, y)) continue;
-      const bool edge = (grid.InBounds(x - 1, y) && !grid.Occupied(x - 1, y)) ||
-                        (grid.InBounds(x + 1, y) && !grid.Occupied(x + 1, y)) ||
-                        (grid.InBounds(x, y - 1) && !grid.Occupied(x, y - 1)) ||
-                        (grid.InBounds(x, y + 1) && !grid.Occupied(x, y + 1));
-      if (!edge) continue;
+      auto open = [&](int nx, int ny) { return grid.InBounds(nx, ny) && !grid.Occupied(nx, ny); };
+      const uint8_t faces = uint8_t((open(x - 1, y) ? kOpenLeft : 0) | (open(x + 1, y) ? kOpenRight : 0) |
+                                    (open(x, y - 1) ? kOpenDown : 0) | (open(x, y + 1) ? kOpenUp : 0));
+      if (faces == 0) continue;
       const int bx = std::clamp(int(std::floor(x * grid.resolution_m / edge_bucket_m_)) + 1, 0, ebw_ - 1);
       const int by = std::clamp(int(std::floor(y * grid.resolution_m / edge_bucket_m_)) + 1, 0, ebh_ - 1);
-      edges.push_back({by * ebw_ + bx, {x, y}});
+      edges.push_back({by * ebw_ + bx, {x, y, faces}});
     }
   edge_start_.assign(size_t(ebw_) * ebh_ + 1, 0);
   for (const auto& e : edges) ++edge_start_[e.first + 1];
@@ -236,15 +235,23 @@ void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, d
       // bucket bx covers cells from x = (bx - 1) * edge_bucket_m_ on (the ring outside the grid is bucket 0)
       const double rx = grid_.origin_m.x() + (bx - 0.5) * edge_bucket_m_ - origin.x();
       const double ry = grid_.origin_m.y() + (by - 0.5) * edge_bucket_m_ - origin.y();
-      const double d = std::hypot(rx, ry);
+      const double d = std::sqrt(rx * rx + ry * ry);  // std::hypot guards against overflow, at 5x the cost
       int lo, hi;
       beams_near(rx, ry, d, bucket_circum, lo, hi);
       const double nearest = d - bucket_circum;
       if (std::all_of(out + lo, out + hi + 1, [&](float range) { return range <= nearest; })) return;  // lo > hi too
     }
     for (int k = edge_start_[bucket]; k < edge_start_[bucket + 1]; ++k) {
-      const double x0 = grid_.origin_m.x() + res * edge_cells_[k][0] - origin.x();
-      const double y0 = grid_.origin_m.y() + res * edge_cells_[k][1] - origin.y();
+      const EdgeCell& e = edge_cells_[k];
+      const double x0 = grid_.origin_m.x() + res * e.x - origin.x();
+      const double y0 = grid_.origin_m.y() + res * e.y - origin.y();
+      const double x1 = x0 + res, y1 = y0 + res;
+      // a ray from free space first enters an occupied cell through a face it shares with a
+      // free cell, and only a face the origin lies in front of: a cell with no such face is
+      // never the first hit (a beam reaches it through a nearer occupied cell)
+      const bool faces_origin = ((e.faces & kOpenLeft) && x0 >= 0) || ((e.faces & kOpenRight) && x1 <= 0) ||
+                                ((e.faces & kOpenDown) && y0 >= 0) || ((e.faces & kOpenUp) && y1 <= 0);
+      if (!faces_origin) continue;
       const double cx = x0 + 0.5 * res, cy = y0 + 0.5 * res;
       const double d2 = cx * cx + cy * cy;
       if (d2 > reach * reach) continue;
@@ -253,7 +260,6 @@ void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, d
       // beams within the cell's angular extent (its circumcircle seen from the origin)
       int lo, hi;
       beams_near(cx, cy, d, circum, lo, hi);
-      const double x1 = x0 + res, y1 = y0 + res;
       for (int b = lo; b <= hi; ++b) {
         if (out[b] <= nearest) continue;  // something nearer already blocks this beam
         const auto& [dx, dy, ix, iy] = beams[b];

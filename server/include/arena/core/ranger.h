@@ -80,7 +80,13 @@ class Ranger {
   double edge_bucket_m_ = 1.0;
   int ebw_ = 0, ebh_ = 0;
   std::vector<int> edge_start_;
-  std::vector<std::array<int32_t, 2>> edge_cells_;  // cell coordinates
+  // a boundary cell: its coordinates and which of its 4 neighbours are free (kOpen* bits)
+  struct EdgeCell {
+    int32_t x, y;
+    uint8_t faces;
+  };
+  static constexpr uint8_t kOpenLeft = 1, kOpenRight = 2, kOpenDown = 4, kOpenUp = 8;
+  std::vector<EdgeCell> edge_cells_;
   // robot buckets in counting-sort layout: bucket b holds order_[start_[b] .. start_[b+1]);
   // a little over the sonar's reach (5 m plus a robot's circumradius), so that a sonar query
   // visits at most 3 x 3 buckets
