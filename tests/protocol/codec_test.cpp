@@ -645,29 +645,36 @@ TEST(DemandFastPath, AgreesWithGeneralDecoderOnVariants) {
   for (const std::string& line : lines) ExpectFastPathAgrees(line);
 }
 
+// 1 to 3 random deletions, insertions or replacements, from characters that JSON and the
+// messages' field names are made of
+std::string Mutated(const std::string& base, std::mt19937& rng) {
+  const std::string alphabet = "{}[]\":,.-+eE0123456789 tfnrulasedmpy\\\xc3\xff";
+  std::string line = base;
+  const int edits = 1 + static_cast<int>(rng() % 3);
+  for (int e = 0; e < edits; ++e) {
+    const std::size_t at = rng() % (line.size() + 1);
+    switch (rng() % 3) {
+      case 0:
+        if (at < line.size()) line.erase(at, 1);
+        break;
+      case 1:
+        line.insert(at, 1, alphabet[rng() % alphabet.size()]);
+        break;
+      default:
+        if (at < line.size()) line[at] = alphabet[rng() % alphabet.size()];
+    }
+  }
+  return line;
+}
+
 TEST(DemandFastPath, AgreesWithGeneralDecoderOnMutations) {
   std::mt19937 rng(2024);
   const std::string base =
       "{\"type\":\"demand\",\"robot\":12,\"tick\":3456,\"speed_mps\":0.123456789,\"turn_rate_radps\":-1.5e-3,"
       "\"extra\":\"ok\",\"flag\":false,\"none\":null}";
-  const std::string alphabet = "{}[]\":,.-+eE0123456789 tfnrulasedmpy\\\xc3\xff";
   int fast_taken = 0;
   for (int round = 0; round < 30000; ++round) {
-    std::string line = base;
-    const int edits = 1 + static_cast<int>(rng() % 3);
-    for (int e = 0; e < edits; ++e) {
-      const std::size_t at = rng() % (line.size() + 1);
-      switch (rng() % 3) {
-        case 0:
-          if (at < line.size()) line.erase(at, 1);
-          break;
-        case 1:
-          line.insert(at, 1, alphabet[rng() % alphabet.size()]);
-          break;
-        default:
-          if (at < line.size()) line[at] = alphabet[rng() % alphabet.size()];
-      }
-    }
+    const std::string line = Mutated(base, rng);
     Demand d;
     fast_taken += detail::FastDecodeDemandForTest(line, d) ? 1 : 0;
     ExpectFastPathAgrees(line);
@@ -783,24 +790,9 @@ TEST(SensorFastPath, AgreesWithGeneralDecoderOnMutations) {
   s.laser_m.reset();
   std::string base;
   EncodeSensor(s, base);
-  const std::string alphabet = "{}[]\":,.-+eE0123456789 tfnrulasedmpy\\\xc3\xff";
   int fast_taken = 0;
   for (int round = 0; round < 20000; ++round) {
-    std::string line = base;
-    const int edits = 1 + static_cast<int>(rng() % 3);
-    for (int e = 0; e < edits; ++e) {
-      const std::size_t at = rng() % (line.size() + 1);
-      switch (rng() % 3) {
-        case 0:
-          if (at < line.size()) line.erase(at, 1);
-          break;
-        case 1:
-          line.insert(at, 1, alphabet[rng() % alphabet.size()]);
-          break;
-        default:
-          if (at < line.size()) line[at] = alphabet[rng() % alphabet.size()];
-      }
-    }
+    const std::string line = Mutated(base, rng);
     Sensor d;
     fast_taken += detail::FastDecodeSensorForTest(line, d) ? 1 : 0;
     ExpectSensorFastPathAgrees(line);
