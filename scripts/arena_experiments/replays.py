@@ -1,6 +1,6 @@
 """Recordings for the report's Figure 3 trials. Sweeps record no trial (arena-trial --no-record:
-the recording was about an eighth of a packed trial's CPU); the few trials the report links to
-the viewer are run again with a recording, into TRIAL_DIR/replay. Lockstep makes the rerun the
+the recording is about a sixth of a packed trial's CPU, bench/trial-cpu); the few trials the
+report links to the viewer are run again with a recording, into TRIAL_DIR/replay. Lockstep makes the rerun the
 same run, and its state hash is checked against the sweep's."""
 from __future__ import annotations
 
@@ -12,6 +12,15 @@ from . import results as res
 from .trial import REPO_ROOT
 
 NO_RECORD = "--no-record"
+
+
+def _state_hash(trial_dir: str) -> str | None:
+    try:
+        with open(os.path.join(trial_dir, "metrics.json")) as f:
+            h = json.load(f).get("state_hash")
+    except (OSError, ValueError):
+        return None
+    return None if h is None else str(h)
 
 
 def rerun_argv(argv: list[str], out: str) -> list[str]:
@@ -41,20 +50,28 @@ def record_chosen(out_dir: str, results_path: str, chosen: dict, timeout_s: floa
             out[world] = {"path": None, "same": False, "error": "no command on record for the trial"}
             continue
         replay = os.path.join(trial_dir, "replay")
+        path = os.path.join(replay, "recording.jsonl.gz")
+        if os.path.exists(path) and _state_hash(replay) == str(row.get("state_hash")):
+            out[world] = {"path": path, "same": True, "error": None}  # an earlier analysis's rerun
+            continue
         os.makedirs(replay, exist_ok=True)
+        if os.path.exists(os.path.join(replay, "metrics.json")):
+            os.remove(os.path.join(replay, "metrics.json"))  # a failed rerun must not read an old one
         try:
             with open(os.path.join(replay, "runner.log"), "wb") as log:
                 rc = subprocess.run(rerun_argv(row["argv"], replay), stdout=log, stderr=log,
                                     stdin=subprocess.DEVNULL, cwd=REPO_ROOT,
                                     timeout=timeout_s).returncode
-            with open(os.path.join(replay, "metrics.json")) as f:
-                state_hash = json.load(f).get("state_hash")
-        except (OSError, ValueError, subprocess.TimeoutExpired) as e:
+        except (OSError, subprocess.TimeoutExpired) as e:
             out[world] = {"path": None, "same": False, "error": f"rerun failed: {e}"}
             continue
-        path = os.path.join(replay, "recording.jsonl.gz")
-        same = rc == 0 and state_hash is not None and str(state_hash) == str(row.get("state_hash"))
-        out[world] = {"path": path if os.path.exists(path) else None, "same": same,
-                      "error": None if same else f"rerun exit {rc}, state hash {state_hash} against "
-                                                 f"{row.get('state_hash')} in the sweep"}
+        state_hash = _state_hash(replay)
+        same = rc == 0 and state_hash is not None and state_hash == str(row.get("state_hash"))
+        recorded = os.path.exists(path)
+        error = None
+        if not same:
+            error = f"rerun exit {rc}, state hash {state_hash} against {row.get('state_hash')} in the sweep"
+        elif not recorded:
+            error = "the rerun wrote no recording"
+        out[world] = {"path": path if recorded else None, "same": same, "error": error}
     return out

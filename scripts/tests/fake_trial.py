@@ -8,6 +8,7 @@ Environment knobs:
   FAKE_TRIAL_FAIL_ONCE=DIR  the first attempt of each trial fails (a marker in DIR), later ones pass
 """
 import argparse
+import gzip
 import json
 import math
 import os
@@ -105,6 +106,9 @@ def main():
               for k in range(30)]
     with open(os.path.join(a.out, "crumbs.json"), "w") as f:
         json.dump(crumbs, f)
+    if not a.no_record:  # as arena-trial: a recording unless --no-record (a stand-in: one line)
+        with gzip.open(os.path.join(a.out, "recording.jsonl.gz"), "wt") as f:
+            f.write(json.dumps({"type": "fake"}) + "\n")
     tmp = os.path.join(a.out, "metrics.json.tmp")
     with open(tmp, "w") as f:
         json.dump(metrics, f)
