@@ -136,6 +136,38 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   EXPECT_EQ(c.hello().free_robots, std::vector<int>{0});
 }
 
+// the client library's timeouts (the socket's receive timeout): no message before the run starts
+// means nullopt after about the time asked, a wait of 0 returns at once, and a later message
+// still arrives on the same connection
+TEST_F(ServerTest, TheClientLibraryWaitsAsLongAsItsTimeoutAndNoLonger) {
+  auto server = Start(2, {"--time-limit", "1"});
+  client::Client a({"127.0.0.1", server.port(), "a", {0}, 1});
+  const auto waited = [&](double timeout_s) {
+    const auto t0 = Clock::now();
+    EXPECT_FALSE(a.NextMessage(timeout_s)) << "nothing is sent before robot 1 has an owner";
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  const double first = waited(0.3);
+  EXPECT_GE(first, 0.3);
+  EXPECT_LT(first, 1.5);
+  EXPECT_LT(waited(0.0), 0.05);
+  const double again = waited(0.2);  // a shorter wait after a longer one
+  EXPECT_GE(again, 0.2);
+  EXPECT_LT(again, 1.5);
+  std::thread b([&] {
+    client::Client c({"127.0.0.1", server.port(), "b", {1}, 1});
+    while (auto s = c.NextSensor(5.0)) c.SendDemand(1, s->tick, 0.0, 0.0);
+  });
+  int64_t ticks = 0;
+  while (auto s = a.NextSensor(5.0)) {
+    a.SendDemand(0, s->tick, 0.0, 0.0);
+    ticks = s->tick + 1;
+  }
+  b.join();
+  ASSERT_EQ(server.Wait(10), 0);
+  EXPECT_EQ(ticks, 10) << "every tick reached the client that had timed out before the start";
+}
+
 // --listen unix:PATH: the same protocol on a Unix-domain socket, beside TCP; the listening line
 // names it, and a client given that line connects through it
 TEST_F(ServerTest, AUnixDomainSocketServesBesideTcp) {

@@ -164,9 +164,10 @@ std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
     if (!unsent_.empty()) Flush();  // never wait for the server with an answer unsent
     int wait_ms = -1;
     if (timeout_s >= 0) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      // rounded up to whole milliseconds: poll must not give up before the deadline
+      const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now()).count();
       if (left < 0) return std::nullopt;
-      wait_ms = int(left);
+      wait_ms = int((left + 999) / 1000);
     }
     pollfd p{fd_, POLLIN, 0};
     const int ready = ::poll(&p, 1, wait_ms);
