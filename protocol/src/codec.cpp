@@ -517,34 +517,101 @@ bool FastNumbers(simdjson::dom::element value, std::optional<std::array<double, 
   return true;
 }
 
+bool FastOptionalNumber(simdjson::dom::element value, std::optional<double>& out) {
+  double number = 0.0;
+  if (!FastNumber(value, number)) return false;
+  out = number;
+  return true;
+}
+
+bool FastInt(simdjson::dom::element value, int& out) {
+  std::int64_t integer = 0;
+  if (!FastInteger(value, INT_MAX, integer)) return false;
+  out = static_cast<int>(integer);
+  return true;
+}
+
+bool FastBool(simdjson::dom::element value, bool& out) { return value.get_bool().get(out) == simdjson::SUCCESS; }
+
+bool FastRegions(simdjson::dom::element value, std::optional<std::array<bool, kRegionCount>>& out) {
+  simdjson::dom::array array;
+  if (value.get_array().get(array) != simdjson::SUCCESS || array.size() != kRegionCount) return false;
+  std::array<bool, kRegionCount> regions{};
+  std::size_t i = 0;
+  for (const simdjson::dom::element item : array)
+    if (!FastBool(item, regions[i++])) return false;
+  out = regions;
+  return true;
+}
+
+bool FastDatagramIds(simdjson::dom::element value, std::optional<std::vector<DatagramId>>& out) {
+  simdjson::dom::array list;
+  if (value.get_array().get(list) != simdjson::SUCCESS) return false;
+  std::vector<DatagramId> ids;
+  ids.reserve(list.size());
+  for (const simdjson::dom::element item : list) {
+    simdjson::dom::array pair;
+    std::int64_t sender = 0, seq = 0;
+    if (item.get_array().get(pair) != simdjson::SUCCESS || pair.size() != 2 ||
+        !FastInteger(pair.at(0).value_unsafe(), INT_MAX, sender) ||
+        !FastInteger(pair.at(1).value_unsafe(), UINT32_MAX, seq))
+      return false;
+    ids.push_back({static_cast<int>(sender), static_cast<std::uint32_t>(seq)});
+  }
+  out = std::move(ids);
+  return true;
+}
+
 bool FastDecodeSensor(std::string_view text, Sensor& out) {
   simdjson::dom::element root;
   simdjson::dom::object object;
   if (!detail::FastParse(text, root) || root.get_object().get(object) != simdjson::SUCCESS) return false;
-  static constexpr std::string_view kKeys[] = {"type",
-                                               "robot",
-                                               "tick",
-                                               "time_s",
-                                               "position_m",
-                                               "heading_rad",
-                                               "speed_mps",
-                                               "turn_rate_radps",
-                                               "sonar_m",
-                                               "laser_m",
-                                               "regions",
-                                               "home_bearing_rad",
-                                               "goal_bearing_rad",
-                                               "loaded",
-                                               "stalled",
-                                               "deliveries",
-                                               "failed",
-                                               "crumbs_due"};
-  constexpr std::uint32_t kRequired = 1u << 0 | 1u << 1 | 1u << 2 | 1u << 3 | 1u << 13 | 1u << 14 | 1u << 15;
+  enum Field : unsigned {
+    kType,
+    kRobot,
+    kTick,
+    kTime,
+    kPosition,
+    kHeading,
+    kSpeed,
+    kTurnRate,
+    kSonar,
+    kLaser,
+    kRegions,
+    kHomeBearing,
+    kGoalBearing,
+    kLoaded,
+    kStalled,
+    kDeliveries,
+    kFailed,
+    kCrumbsDue,
+    kFields
+  };
+  static constexpr std::string_view kKeys[kFields] = {"type",
+                                                      "robot",
+                                                      "tick",
+                                                      "time_s",
+                                                      "position_m",
+                                                      "heading_rad",
+                                                      "speed_mps",
+                                                      "turn_rate_radps",
+                                                      "sonar_m",
+                                                      "laser_m",
+                                                      "regions",
+                                                      "home_bearing_rad",
+                                                      "goal_bearing_rad",
+                                                      "loaded",
+                                                      "stalled",
+                                                      "deliveries",
+                                                      "failed",
+                                                      "crumbs_due"};
+  constexpr std::uint32_t kRequired =
+      1u << kType | 1u << kRobot | 1u << kTick | 1u << kTime | 1u << kLoaded | 1u << kStalled | 1u << kDeliveries;
   std::uint32_t seen = 0;
   for (const simdjson::dom::key_value_pair member : object) {
     const auto found = std::ranges::find(kKeys, member.key);
     if (found == std::end(kKeys)) continue;  // unknown fields are ignored, as the general decoder does
-    const auto field = static_cast<unsigned>(found - std::begin(kKeys));
+    const auto field = static_cast<Field>(found - std::begin(kKeys));
     if ((seen & (1u << field)) != 0) return false;  // repeated: the general decoder takes the last one
     seen |= 1u << field;
     const simdjson::dom::element value = member.value;
@@ -553,85 +620,66 @@ bool FastDecodeSensor(std::string_view text, Sensor& out) {
       if ((kRequired & (1u << field)) != 0) return false;
       continue;
     }
-    std::int64_t integer = 0;
-    double number = 0.0;
-    bool ok = true;
+    bool ok = false;
     switch (field) {
-      case 0: {
+      case kType: {
         std::string_view type;
         ok = value.get_string().get(type) == simdjson::SUCCESS && type == "sensor";
         break;
       }
-      case 1:
-        ok = FastInteger(value, INT_MAX, integer);
-        out.robot = static_cast<int>(integer);
+      case kRobot:
+        ok = FastInt(value, out.robot);
         break;
-      case 2:
+      case kTick:
         ok = FastInteger(value, INT64_MAX, out.tick);
         break;
-      case 3:
+      case kTime:
         ok = FastNumber(value, out.time_s) && out.time_s >= 0.0;
         break;
-      case 4:
+      case kPosition:
         ok = FastNumbers(value, out.position_m);
         break;
-      case 5:
-      case 6:
-      case 7:
-      case 11:
-      case 12:
-        ok = FastNumber(value, number);
-        (field == 5    ? out.heading_rad
-         : field == 6  ? out.speed_mps
-         : field == 7  ? out.turn_rate_radps
-         : field == 11 ? out.home_bearing_rad
-                       : out.goal_bearing_rad) = number;
+      case kHeading:
+        ok = FastOptionalNumber(value, out.heading_rad);
         break;
-      case 8:
+      case kSpeed:
+        ok = FastOptionalNumber(value, out.speed_mps);
+        break;
+      case kTurnRate:
+        ok = FastOptionalNumber(value, out.turn_rate_radps);
+        break;
+      case kSonar:
         ok = FastNumbers(value, out.sonar_m);
         break;
-      case 9:
+      case kLaser:
         ok = FastNumbers(value, out.laser_m);
         break;
-      case 10: {
-        simdjson::dom::array array;
-        ok = value.get_array().get(array) == simdjson::SUCCESS && array.size() == kRegionCount;
-        std::array<bool, kRegionCount> regions{};
-        std::size_t i = 0;
-        if (ok)
-          for (const simdjson::dom::element item : array)
-            ok = ok && item.get_bool().get(regions[i++]) == simdjson::SUCCESS;
-        out.regions = regions;
+      case kRegions:
+        ok = FastRegions(value, out.regions);
         break;
-      }
-      case 13:
-      case 14:
-      case 16:
-        ok = value.get_bool().get(field == 13   ? out.loaded
-                                  : field == 14 ? out.stalled
-                                                : out.failed) == simdjson::SUCCESS;
+      case kHomeBearing:
+        ok = FastOptionalNumber(value, out.home_bearing_rad);
         break;
-      case 15:
-        ok = FastInteger(value, INT_MAX, integer);
-        out.deliveries = static_cast<int>(integer);
+      case kGoalBearing:
+        ok = FastOptionalNumber(value, out.goal_bearing_rad);
         break;
-      default: {
-        simdjson::dom::array list;
-        ok = value.get_array().get(list) == simdjson::SUCCESS;
-        if (!ok) return false;
-        std::vector<DatagramId> ids;
-        ids.reserve(list.size());
-        for (const simdjson::dom::element item : list) {
-          simdjson::dom::array pair;
-          std::int64_t sender = 0, seq = 0;
-          ok = ok && item.get_array().get(pair) == simdjson::SUCCESS && pair.size() == 2 &&
-               FastInteger(pair.at(0).value_unsafe(), INT_MAX, sender) &&
-               FastInteger(pair.at(1).value_unsafe(), UINT32_MAX, seq);
-          if (!ok) break;
-          ids.push_back({static_cast<int>(sender), static_cast<std::uint32_t>(seq)});
-        }
-        out.crumbs_due = std::move(ids);
-      }
+      case kLoaded:
+        ok = FastBool(value, out.loaded);
+        break;
+      case kStalled:
+        ok = FastBool(value, out.stalled);
+        break;
+      case kDeliveries:
+        ok = FastInt(value, out.deliveries);
+        break;
+      case kFailed:
+        ok = FastBool(value, out.failed);
+        break;
+      case kCrumbsDue:
+        ok = FastDatagramIds(value, out.crumbs_due);
+        break;
+      case kFields:
+        break;
     }
     if (!ok) return false;
   }
