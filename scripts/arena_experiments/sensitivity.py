@@ -48,7 +48,7 @@ class Spec:
     def make(quick: bool, seeds: int | None = None) -> "Spec":
         if quick:
             # two parameters (one Ant-only, one motion), 4 and 6 robots, 2 seeds: tests the pipeline
-            s = Spec(robots=4, extra_robots=(6,), seeds=(1, 2), window_s=20.0, time_limit_s=120.0,
+            s = Spec(robots=4, extra_robots=(6,), seeds=(1, 2), window_s=20.0,
                      values={"crumb_radius": [3.0], "steer_stop": [True]}, quick=True)
         else:
             s = Spec()

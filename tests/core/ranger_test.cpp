@@ -108,8 +108,8 @@ TEST(Ranger, WallAtKnownDistance) {
 }
 
 // what free robots are decided by: the clearance (never more than the true distance to a wall or
-// the grid's edge) and the robots near a point
-TEST(Ranger, WallClearanceAndTargetsWithin) {
+// the grid's edge), the exact wall test and the robots near a point
+TEST(Ranger, WallClearanceWallsAndTargetsWithin) {
   Rng rng(4, 0);
   const OccupancyGrid g = ScatteredCells(200, 0.1, 150, rng);
   const Ranger ranger(g, 0.3);
@@ -124,6 +124,11 @@ TEST(Ranger, WallClearanceAndTargetsWithin) {
         }
     ASSERT_LE(ranger.WallClearance(p), nearest + 1e-12) << p.transpose();
     ASSERT_GE(ranger.WallClearance(p), nearest - 2 * 0.1 * std::sqrt(2.0)) << "within two cells' diagonals";
+    // the exact test, at distances on both sides of the nearest wall (not at ties)
+    for (const double d : {0.05, 0.2, 0.35, 0.5, 1.0, 2.5}) {
+      if (std::abs(d - nearest) < 1e-6) continue;
+      ASSERT_EQ(ranger.WallWithin(p, d), nearest <= d) << p.transpose() << " within " << d << ", nearest " << nearest;
+    }
   }
   Ranger robots(g, 0.3);
   robots.SetTargets(std::vector<RangeTarget>{{{5, 5}, 1, 0}, {{6, 5}, 1, 0}, {{15, 15}, 1, 0}});

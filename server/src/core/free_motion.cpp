@@ -20,8 +20,7 @@ void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, 
     if (robot.failed) continue;
     const Vec2& c = squares[i].center_m;
     const double reach = robot.broken ? 0.0 : std::abs(robot.demand_speed_mps) * bounds.lead_s;
-    // the cell's clearance is a lower bound on the centre's distance to any wall
-    if (ranger.WallClearance(c) - r - reach <= kTouch_m) continue;
+    if (ranger.WallWithin(c, r + reach + kTouch_m)) continue;
     free[i] = !ranger.TargetWithin(c, 2 * r + reach + bounds.solved_reach_m + kTouch_m, i);
   }
 }

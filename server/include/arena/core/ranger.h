@@ -44,6 +44,10 @@ class Ranger {
   /// grid, metres (0 in an occupied cell): every point of p's cell is at least that far from both.
   double WallClearance(const Vec2& p) const;
 
+  /// Whether an occupied cell or the outside of the grid lies within `distance_m` of `p` (exact:
+  /// the clearance first, then the cells within reach row by row where it cannot tell).
+  bool WallWithin(const Vec2& p, double distance_m) const;
+
   /// Whether any target but `self`, of the last SetTargets, has its centre within `distance_m` of `p`.
   bool TargetWithin(const Vec2& p, double distance_m, int self) const;
 
