@@ -213,11 +213,13 @@ Json ToTree(simdjson::dom::element e) {
   return Json(nullptr);
 }
 
-// simdjson reads "-0" as the integer 0; nlohmann's reader keeps the sign (a "-0" inside a string only costs time)
+// simdjson reads "-0" as the integer 0; nlohmann's reader keeps the sign (a "-0" inside a string only
+// costs time). An exponent's "e-0…" is not one: every number below 1e-4 is written with one.
 bool HasMinusZero(std::string_view text) {
   for (std::size_t i = text.find("-0"); i != std::string_view::npos; i = text.find("-0", i + 2)) {
+    const char before = i > 0 ? text[i - 1] : ' ';
     const char next = i + 2 < text.size() ? text[i + 2] : ' ';
-    if (next != '.' && next != 'e' && next != 'E') return true;
+    if (before != 'e' && before != 'E' && next != '.' && next != 'e' && next != 'E') return true;
   }
   return false;
 }

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "arena/core/error.h"
+#include "arena/core/scenes.h"
 #include "room_world.h"
 
 namespace arena {
@@ -324,6 +325,31 @@ robots:
       EXPECT_EQ(readings[i].position_m, readings1[i].position_m) << i;
     }
   }
+}
+
+// From 1,024 robots per thread, the free robots are decided on the sensing threads too
+TEST(World, FreeRobotsAreTheSameOnOneThreadAndTwo) {
+  // the hall tiled for 2,400 robots, 20 in each copy
+  const WorldDef def_one = ScaledWorld(testing::Hall("robots:\n  count: 1\n").grid, 2400, 20, 5);
+  auto run = [&](int threads) {
+    WorldDef def = def_one;
+    def.physics.threads = threads;
+    World world(def, 3);
+    EXPECT_EQ(world.threads(), threads);
+    std::vector<uint8_t> free;
+    for (int t = 0; t < 10; ++t) {
+      Wander(world, 1, 0.3);
+      free.insert(free.end(), world.free_robots().begin(), world.free_robots().end());
+    }
+    return std::pair{world.StateHash(), free};
+  };
+  const auto [hash1, free1] = run(1);
+  const auto [hash2, free2] = run(2);
+  EXPECT_EQ(hash2, hash1);
+  EXPECT_EQ(free2, free1);
+  const auto count = std::count(free1.begin(), free1.end(), 1);
+  EXPECT_GT(count, 0);
+  EXPECT_LT(count, std::ssize(free1)) << "some robots are near walls or each other";
 }
 
 TEST(World, AutomaticThreadsLeaveSmallWorldsOnOneThread) {

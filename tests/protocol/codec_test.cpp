@@ -711,7 +711,12 @@ TEST(SensorFastPath, TakesWhatTheServerSends) {
   negative_zero.speed_mps = -0.0;
   negative_zero.failed = true;
   negative_zero.crumbs_due = std::vector<DatagramId>{};
-  for (const Sensor& s : {FullSensor(), bare, negative_zero}) {
+  // a robot at rest: its encoders read a few micrometres per second, written with exponents
+  Sensor creeping = FullSensor();
+  creeping.speed_mps = -7.987001893023957e-05;
+  creeping.turn_rate_radps = 3.1e-06;
+  creeping.heading_rad = -1e-07;
+  for (const Sensor& s : {FullSensor(), bare, negative_zero, creeping}) {
     std::string line;
     EncodeSensor(s, line);
     Sensor fast;
@@ -737,6 +742,9 @@ TEST(SensorFastPath, AgreesWithGeneralDecoderOnVariants) {
       task + ",\"heading_rad\":1,\"heading_rad\":null}",
       task + ",\"heading_rad\":\"north\"}",
       task + ",\"heading_rad\":1e400}",
+      task + ",\"heading_rad\":-0}",
+      task + ",\"heading_rad\":-1e-0}",
+      task + ",\"heading_rad\":2E-05,\"speed_mps\":-0}",
       task + ",\"sonar_m\":[1,2,3,4,5,6]}",
       task + ",\"sonar_m\":[1,2,3,4,5,6,7]}",
       task + ",\"sonar_m\":[1,2,3,4,5,6,null]}",

@@ -11,12 +11,13 @@ constexpr double kTouch_m = 2 * b2_polygonRadius + 0.01;
 }  // namespace
 
 void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const RobotState> robots,
-                    const FreeMotionBounds& bounds, std::vector<uint8_t>& free) {
-  free.assign(squares.size(), 0);
+                    const FreeMotionBounds& bounds, std::span<const int> order, std::span<uint8_t> free) {
   const double r = bounds.circumradius_m;
-  // in the ranger's bucket order: neighbours read the same part of the clearance field
-  for (const int i : ranger.TargetsInBucketOrder()) {
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int i = order[k];
+    if (k + 1 < order.size()) ranger.Prefetch(squares[order[k + 1]].center_m);  // the next robot's cell
     const RobotState& robot = robots[i];
+    free[i] = 0;
     if (robot.failed) continue;
     const Vec2& c = squares[i].center_m;
     const double reach = robot.broken ? 0.0 : std::abs(robot.demand_speed_mps) * bounds.lead_s;

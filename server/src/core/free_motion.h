@@ -24,11 +24,13 @@ struct FreeMotionBounds {
   double solved_reach_m = 0;
 };
 
-/// free[i] = 1 where robot i, at squares[i] and moving by its demand, can touch no wall and no
-/// robot at the start of any step of the coming tick; never for a failed robot (a static obstacle,
-/// which Box2D keeps). The ranger must hold the same squares as targets (SetTargets).
+/// free[i] = 1 for each robot i of `order` that, at squares[i] and moving by its demand, can touch
+/// no wall and no robot at the start of any step of the coming tick, else 0; never 1 for a failed
+/// robot (a static obstacle, which Box2D keeps). The ranger must hold the same squares as targets
+/// (SetTargets). Each robot's answer depends on nothing but the ranger and itself, so parts of the
+/// order may be decided on different threads.
 void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const RobotState> robots,
-                    const FreeMotionBounds& bounds, std::vector<uint8_t>& free);
+                    const FreeMotionBounds& bounds, std::span<const int> order, std::span<uint8_t> free);
 
 /// One Box2D step of `dt_s` for a body Box2D does not solve: its velocity set from its heading
 /// (as World::Step sets a solved body's), then b2Island::Solve's arithmetic for a body alone in

@@ -123,6 +123,10 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
   const int origin_block = coarse_[(oy / kBlock) * coarse_stride_ + ox / kBlock];
   const int origin_jump = origin_block >= kMinJump ? origin_block : padded_[oy * stride_ + ox] - 1;
   const double t0 = origin_jump >= kMinJump ? std::min(origin_jump - 1e-9, tmax) : 0.0;
+  // every beam's first read after the common jump, requested at once: the reads of one beam
+  // depend on each other, but those of different beams can be in flight together
+  if (t0 > 0)
+    for (const Vec2& d : dirs) PrefetchCell(size_t(start.x() + t0 * d.x()), size_t(start.y() + t0 * d.y()));
   for (size_t k = 0; k < dirs.size(); ++k) {
     const double dx = dirs[k].x(), dy = dirs[k].y();
     const ptrdiff_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
@@ -169,6 +173,17 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
       }
     }
   }
+}
+
+void Ranger::Prefetch(const Vec2& p) const {
+  const Vec2 c = (p - grid_.origin_m) / grid_.resolution_m + Vec2(1, 1);
+  if (c.x() >= 1 && c.y() >= 1 && c.x() < grid_.width + 1 && c.y() < grid_.height + 1)
+    PrefetchCell(size_t(c.x()), size_t(c.y()));
+}
+
+void Ranger::PrefetchCell(size_t x, size_t y) const {
+  __builtin_prefetch(&coarse_[(y / kBlock) * coarse_stride_ + x / kBlock]);
+  __builtin_prefetch(&padded_[y * stride_ + x]);
 }
 
 void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,

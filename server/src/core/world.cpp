@@ -367,7 +367,19 @@ void World::FindFree() {
   const FreeMotionBounds bounds{.circumradius_m = 0.5 * def_.robots.footprint_m * std::numbers::sqrt2,
                                 .lead_s = lead_s,
                                 .solved_reach_m = lead_s > 0 ? 1.5 * def_.robots.max_speed_mps * lead_s + 0.05 : 0.0};
-  FindFreeRobots(*ranger_, targets_, robots_, bounds, free_);
+  free_.resize(robots_.size());
+  // in the ranger's bucket order, so that neighbours read the same part of the clearance field;
+  // on the sensing threads when each has enough robots to repay its wake-up
+  const std::span<const int> order = ranger_->TargetsInBucketOrder();
+  const size_t parts = pool_ && order.size() >= kFreeRobotsPerThread * nearby_.size() ? nearby_.size() : 1;
+  auto decide = [&](int part) {
+    const size_t n = order.size(), begin = n * part / parts, end = n * (part + 1) / parts;
+    FindFreeRobots(*ranger_, targets_, robots_, bounds, order.subspan(begin, end - begin), free_);
+  };
+  if (parts > 1)
+    pool_->Run(decide);
+  else
+    decide(0);
 }
 
 void World::UpdateSensors() {

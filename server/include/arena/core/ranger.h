@@ -37,6 +37,10 @@ class Ranger {
   void CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,
                float* out, std::span<const int> targets = {}) const;
 
+  /// Asks for the clearance of p's cell (and its block) to be brought into cache, without waiting:
+  /// the first read of a cast from p.
+  void Prefetch(const Vec2& p) const;
+
   /// Rebuilds the robot buckets from the current robot squares (once per sensing pass).
   void SetTargets(std::span<const RangeTarget> targets);
 
@@ -110,6 +114,8 @@ class Ranger {
   BucketSpan BucketsWithin(const Vec2& p, double reach) const;
   // the robot bucket (of `count` along an axis) holding a point `offset_m` from the grid's origin
   int BucketIndex(double offset_m, int count) const;
+  // starts loading the clearance of padded cell (x, y) and of its block
+  void PrefetchCell(size_t x, size_t y) const;
 };
 
 }  // namespace arena

@@ -130,6 +130,9 @@ class World {
   std::vector<RangeTarget> targets_;
   bool ranger_has_targets_ = false;  // the ranger's buckets hold targets_ as they are now
   std::vector<uint8_t> free_;
+  // FindFree splits over the sensing threads from this many robots per thread on: a robot's test
+  // is cheap, and split at 128 per thread 300 robots ran 0.7x and 1,000 robots 0.9-0.98x as fast
+  static constexpr size_t kFreeRobotsPerThread = 1024;
   std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
   std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
   std::vector<int> visit_order_;

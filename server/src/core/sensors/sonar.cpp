@@ -29,11 +29,20 @@ void Update(const SensorContext& ctx, int robot, SensorReading& s) {
   for (int b = 0; b < kSonarBeams; ++b) s.sonar_m[b] = std::clamp(range[b], kSonarMin_m, kSonarMax_m);
 }
 
+// robot by robot, the next robot's first read of the map already on its way
+void UpdateAll(const SensorContext& ctx) {
+  const std::span<const int> order = ctx.order;
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (k + 1 < order.size()) ctx.ranger.Prefetch(ctx.robots[order[k + 1]].position_m);
+    Update(ctx, order[k], ctx.robots[order[k]].reading);
+  }
+}
+
 void Publish(const SensorReading& s, protocol::Sensor& m) { m.sonar_m.emplace(s.sonar_m); }
 
 }  // namespace
 
 const SensorUnit kSonar{
-    .id = SensorId::kSonar, .name = "sonar", .ranges = true, .update = EachRobot<Update>, .publish = Publish};
+    .id = SensorId::kSonar, .name = "sonar", .ranges = true, .update = UpdateAll, .publish = Publish};
 
 }  // namespace arena::sensors
