@@ -47,7 +47,8 @@ class Spec:
     @staticmethod
     def make(quick: bool, seeds: int | None = None) -> "Spec":
         if quick:
-            # two parameters (one Ant-only, one motion), 4 and 6 robots, 2 seeds: tests the pipeline
+            # two parameters (one Ant-only, one motion), 4 and 6 robots, 2 seeds: tests the pipeline;
+            # the full study's time limit, so that Ant's slow first goal still opens its window
             s = Spec(robots=4, extra_robots=(6,), seeds=(1, 2), window_s=20.0,
                      values={"crumb_radius": [3.0], "steer_stop": [True]}, quick=True)
         else:
