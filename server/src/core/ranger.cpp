@@ -364,12 +364,10 @@ bool Ranger::WallWithin(const Vec2& p, double distance_m) const {
   const double res = grid_.resolution_m;
   const Vec2 c = (p - grid_.origin_m) / res;  // in cells
   if (!(c.x() >= 0 && c.y() >= 0 && c.x() < grid_.width && c.y() < grid_.height)) return true;
-  const size_t px = size_t(c.x()) + 1, py = size_t(c.y()) + 1;
-  const uint8_t own = padded_[py * stride_ + px];
-  if (own == 0) return true;
-  if ((own - 1) * res > distance_m) return false;
-  // row by row, the cells whose squares come within `reach` cells of c; the padded field's
-  // ring of zeros stands for the whole outside, as nothing beyond it is nearer
+  if (WallClearance(p) > distance_m) return false;
+  // row by row, the cells whose squares come within `reach` cells of c (p's own cell among
+  // them); the padded field's ring of zeros stands for the whole outside, as nothing beyond it
+  // is nearer
   const double reach = distance_m / res + 1e-9;
   const int y0 = std::max(-1, int(std::floor(c.y() - reach))), y1 = std::min(grid_.height, int(c.y() + reach));
   for (int y = y0; y <= y1; ++y) {
