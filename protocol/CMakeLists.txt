@@ -7,6 +7,7 @@ add_library(arena_protocol STATIC
   src/crumbs.cpp
   src/framer.cpp
   src/json.cpp
+  src/shared_link.cpp
 )
 add_library(arena::protocol ALIAS arena_protocol)
 target_include_directories(arena_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -11,7 +11,7 @@
 const net = require('net');
 
 // copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
-const PROTOCOL = '1.2';
+const PROTOCOL = '1.3';
 const MAX_LINE_BYTES = 65536; // section 12: a line is at most 65536 bytes, terminator excluded
 const SONAR_BEAMS = 7;
 const SONAR_MAX_RANGE_M = 5.0;

@@ -101,6 +101,7 @@ void EncodeWelcome(const Welcome& m, std::string& out) {
   AppendString(w.Key("run"), m.run);
   AppendDouble(w.Key("deadline_s"), m.deadline_s);
   if (!m.crumb_key.empty()) AppendString(w.Key("crumb_key"), m.crumb_key);
+  if (!m.transport.empty()) AppendString(w.Key("transport"), m.transport);
   w.Close();
 }
 
@@ -145,6 +146,7 @@ void EncodeJoin(const Join& m, std::string& out) {
   AppendString(w.Key("name"), m.name);
   if (m.robots) AppendIntArray(w.Key("robots"), *m.robots);
   if (m.count) AppendInt(w.Key("count"), *m.count);
+  if (!m.transport.empty()) AppendString(w.Key("transport"), m.transport);
   w.Close();
 }
 
@@ -280,6 +282,15 @@ Hello DecodeHello(const Json& o, const Path& p) {
   return m;
 }
 
+// join's and welcome's optional transport: "shm", or "socket" (the default, read as "")
+std::string ReadTransport(const Json& o, const Path& p) {
+  const Json* v = Find(o, "transport");
+  if (v == nullptr) return "";
+  std::string t = detail::ReadString(*v, p.Field("transport"));
+  if (t != "shm" && t != "socket") Fail(ErrorCode::kBadField, p.Field("transport"), "expected \"shm\" or \"socket\"");
+  return t == "shm" ? t : "";
+}
+
 Welcome DecodeWelcome(const Json& o, const Path& p) {
   Welcome m;
   m.robots = ReadRobotIds(Need(o, "robots", p), p.Field("robots"));
@@ -291,6 +302,7 @@ Welcome DecodeWelcome(const Json& o, const Path& p) {
     m.crumb_key = detail::ReadString(*key, p.Field("crumb_key"));
     if (!IsCrumbKey(m.crumb_key)) detail::Fail(ErrorCode::kBadField, p.Field("crumb_key"), "expected 64 hex digits");
   }
+  m.transport = ReadTransport(o, p);
   return m;
 }
 
@@ -381,6 +393,7 @@ Join DecodeJoin(const Json& o, const Path& p) {
   } else {
     m.count = static_cast<int>(detail::ReadInt(*count, p.Field("count"), 1, INT_MAX));
   }
+  m.transport = ReadTransport(o, p);
   return m;
 }
 

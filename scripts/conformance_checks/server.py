@@ -158,7 +158,7 @@ def check_server(binary: str, res: Results, slow: bool) -> None:
         # the handshake
         a = srv.connect()
         h = a.start()
-        if not (isinstance(h, Hello) and h.protocol == "1.2" and h.mode == "lockstep" and h.robots == 3
+        if not (isinstance(h, Hello) and h.protocol == "1.3" and h.mode == "lockstep" and h.robots == 3
                 and h.free_robots == [0, 1, 2] and h.run == srv.run and h.crumb_port == srv.udp_port):
             res.fail("hello", f"unexpected hello {describe(h)}")
             return

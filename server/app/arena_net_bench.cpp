@@ -24,6 +24,7 @@ int RunClient(const std::string& address, int count) {
   const auto a = arena::client::ParseAddress(address);
   arena::client::ConnectOptions options{a.host, a.port, "bench", {}, count};
   options.unix_path = a.unix_path;
+  options.shared_memory = a.shared_memory;
   arena::client::Client c(options);
   while (auto s = c.NextSensor(30.0)) c.SendDemand(s->robot, s->tick, 0.3, 0.2);
   return 0;
@@ -57,7 +58,7 @@ fs::path WriteWorld(const fs::path& dir, const std::string& map, int n) {
 
 nlohmann::json Run(const fs::path& self, const fs::path& dir, const fs::path& world,
                    const std::vector<std::string>& mode, int robots, int connections, const std::string& log_level,
-                   bool unix_socket = false) {
+                   const std::string& transport = "tcp") {
   using arena::launch::ChildProcess;
   const fs::path metrics = dir / "metrics.json";
   std::vector<std::string> args = {(self.parent_path() / "arena-server").string(),
@@ -70,13 +71,14 @@ nlohmann::json Run(const fs::path& self, const fs::path& dir, const fs::path& wo
                                    "--max-connections",
                                    std::to_string(connections + 8)};
   args.insert(args.end(), mode.begin(), mode.end());
-  if (unix_socket) args.insert(args.end(), {"--listen", "unix:" + (dir / "server.sock").string()});
+  const std::string socket_path = (dir / "server.sock").string();
+  if (transport != "tcp") args.insert(args.end(), {"--listen", "unix:" + socket_path});
   ChildProcess server(args, (dir / "server.log").string(), true);
   std::string line;
   char c;
   while (::read(server.stdout_fd(), &c, 1) == 1 && c != '\n') line += c;
   // the clients read the listening line as they do: its unix=PATH if any, else its tcp=HOST:PORT
-  const std::string address = line;
+  const std::string address = transport == "shm" ? "shm:" + socket_path : line;
   std::vector<std::unique_ptr<ChildProcess>> clients;
   for (int i = 0; i < connections; ++i) {
     const int count = robots / connections + (i < robots % connections);
@@ -96,19 +98,20 @@ void Bench(const std::string& map, double seconds, const std::string& log_level)
   const fs::path dir = fs::temp_directory_path() / ("arena-net-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::cout << "scenario,robots,connections,value,unit" << std::endl;
-  // lockstep: one process per robot, as the paper runs them, over TCP and over a Unix-domain
-  // socket; then 20 robots packed 5 to a process
+  // lockstep: one process per robot, as the paper runs them, over TCP, over a Unix-domain
+  // socket and over shared memory; then 20 robots packed 5 to a process
   const std::vector<std::string> lockstep = {"--mode", "lockstep", "--time-limit", std::to_string(seconds)};
   struct Case {
     const char* name;
     int robots, connections;
-    bool unix_socket;
+    const char* transport;
   };
   for (const Case& c :
-       {Case{"lockstep_ticks_per_s", 5, 5, false}, Case{"lockstep_ticks_per_s", 20, 20, false},
-        Case{"lockstep_unix_ticks_per_s", 20, 20, true}, Case{"lockstep_unix_ticks_per_s", 20, 4, true}}) {
+       {Case{"lockstep_ticks_per_s", 5, 5, "tcp"}, Case{"lockstep_ticks_per_s", 20, 20, "tcp"},
+        Case{"lockstep_unix_ticks_per_s", 20, 20, "unix"}, Case{"lockstep_shm_ticks_per_s", 20, 20, "shm"},
+        Case{"lockstep_unix_ticks_per_s", 20, 4, "unix"}, Case{"lockstep_shm_ticks_per_s", 20, 4, "shm"}}) {
     const auto m =
-        Run(self, dir, WriteWorld(dir, map, c.robots), lockstep, c.robots, c.connections, log_level, c.unix_socket);
+        Run(self, dir, WriteWorld(dir, map, c.robots), lockstep, c.robots, c.connections, log_level, c.transport);
     std::cout << c.name << "," << c.robots << "," << c.connections << ","
               << m["ticks"].get<double>() / m["wall_s"].get<double>() << ",ticks/s" << std::endl;
   }

@@ -121,8 +121,10 @@ int main(int argc, char** argv) {
                  "{robots} gets K ids); lockstep runs are the same as with one process per robot")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  app.add_option("--transport", transport, "how arena-controller processes connect: unix (a Unix-domain socket) or tcp")
-      ->check(CLI::IsMember({"unix", "tcp"}))
+  app.add_option("--transport", transport,
+                 "how controller processes connect: unix (a Unix-domain socket), shm (that socket, the lines through "
+                 "shared memory: PROTOCOL.md) or tcp")
+      ->check(CLI::IsMember({"unix", "shm", "tcp"}))
       ->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->capture_default_str();
   app.add_option("--window", window, "simulated seconds after the first goal (paper: 120)")->capture_default_str();
@@ -234,7 +236,7 @@ int main(int argc, char** argv) {
   if (noise_option) server_args.insert(server_args.end(), {"--noise-variance", json(*noise_option).dump()});
   // a short path: sun_path holds 107 bytes, an output directory may be longer
   const fs::path unix_socket = fs::temp_directory_path() / ("arena-trial-" + std::to_string(::getpid()) + ".sock");
-  if (transport == "unix") server_args.insert(server_args.end(), {"--listen", "unix:" + unix_socket.string()});
+  if (transport != "tcp") server_args.insert(server_args.end(), {"--listen", "unix:" + unix_socket.string()});
   if (threads_option) server_args.insert(server_args.end(), {"--threads", std::to_string(*threads_option)});
   if (video) server_args.insert(server_args.end(), {"--video", (out / "run.avi").string()});
   for (const auto& [key, yaml] : sections) server_args.insert(server_args.end(), {"--" + key, yaml});
@@ -277,7 +279,7 @@ int main(int argc, char** argv) {
       }
     }
     const std::string host_port = std::regex_replace(address, std::regex(R"(.*tcp=(\S+).*)"), "$1");
-    const std::string controller_address = transport == "unix" ? "unix:" + unix_socket.string() : host_port;
+    const std::string controller_address = transport == "tcp" ? host_port : transport + ":" + unix_socket.string();
     if (std::smatch url; std::regex_search(address, url, std::regex(R"(viewer=(\S+))")))
       std::cerr << "arena-trial: viewer " << url[1] << "\n";
 

@@ -75,9 +75,10 @@ TEST_F(TrialTest, LockstepAntTrialsRepeatExactlyWithCrumbsCrossingUdp) {
   EXPECT_NE(ReadJson(other / "metrics.json")["state_hash"], runs[0]["state_hash"]);
 }
 
-// lockstep is exact, so how the controllers are housed and how many threads sense change
-// nothing: K robots' controllers in one process over one Unix-domain connection, and the
-// sensors read on 2 threads, give the run of one TCP process per robot on one thread
+// lockstep is exact, so how the controllers are housed, how their lines travel and how many
+// threads sense change nothing: K robots' controllers in one process over one Unix-domain
+// connection, one process per robot over shared memory, and the sensors read on 2 threads, give
+// the run of one TCP process per robot on one thread
 TEST_F(TrialTest, PackedControllersAndSensingThreadsRepeatTheOneProcessPerRobotRun) {
   const std::vector<std::string> ant = {"--world", Maps("easy"), "--controller", "ant", "--robots", "6",
                                         "--seed",  "5",          "--window",     "30"};
@@ -89,12 +90,15 @@ TEST_F(TrialTest, PackedControllersAndSensingThreadsRepeatTheOneProcessPerRobotR
   };
   const json alone = run("alone", {"--transport", "tcp", "--threads", "1"});
   const json packed = run("packed", {"--robots-per-process", "4", "--threads", "2"});
+  const json shared = run("shared", {"--transport", "shm"});
   EXPECT_EQ(alone["commands"].size(), 6u);
   EXPECT_EQ(packed["commands"].size(), 2u) << "6 robots, 4 to a process";
   EXPECT_GT(alone["crumbs_received"].get<double>(), 0) << "crumbs crossed between processes";
   for (const char* key : {"state_hash", "ticks", "deliveries", "deliveries_total", "time_to_first_goal_s",
-                          "crumbs_received", "crumbs_sent", "random_walk_fraction"})
+                          "crumbs_received", "crumbs_sent", "random_walk_fraction"}) {
     EXPECT_EQ(packed[key], alone[key]) << key;
+    EXPECT_EQ(shared[key], alone[key]) << key;
+  }
 }
 
 // protocol/PROTOCOL.md section 8: the metrics fields that may differ between two lockstep runs

@@ -2,9 +2,12 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 
 #include <atomic>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -118,7 +121,7 @@ TEST_F(ServerTest, HandshakeHelloJoinWelcome) {
   RawPeer peer(server.port());
   const json hello = peer.Next();
   ASSERT_EQ(hello["type"], "hello");
-  EXPECT_EQ(hello["protocol"], "1.2");
+  EXPECT_EQ(hello["protocol"], "1.3");
   EXPECT_EQ(hello["robots"], 2);
   EXPECT_EQ(hello["free_robots"], json::array({0, 1}));
   EXPECT_EQ(hello["crumb_port"], server.udp());
@@ -198,6 +201,210 @@ TEST_F(ServerTest, AUnixDomainSocketServesBesideTcp) {
   // a path that does not fit in sun_path is a clear error, on both sides
   const std::string long_path = "unix:" + std::string(200, 'x');
   EXPECT_THROW(client::Client({"", 0, "unix", {}, 1, 1.0, long_path.substr(5)}), client::ClientError);
+}
+
+// the shared-memory transport (PROTOCOL.md, section 1): the same run, state hash and all, as
+// over the socket, with one connection driving two robots; a TCP connection that asks for it
+// keeps the socket
+TEST_F(ServerTest, SharedMemoryCarriesTheSameRunAsTheSocket) {
+  const fs::path socket = dir_.path() / "arena.sock";
+  auto run = [&](bool shared) {
+    auto server = Start(4, {"--time-limit", "3", "--listen", "unix:" + socket.string()});
+    std::vector<int64_t> last(4, -1);
+    auto drive = [&](std::vector<int> robots, bool over_tcp) {
+      client::ConnectOptions o{"127.0.0.1", server.port(), "c", robots, 0};
+      if (!over_tcp) {
+        o.unix_path = socket.string();
+        o.shared_memory = shared;
+      }
+      client::Client c(o);
+      EXPECT_EQ(c.shared_memory(), shared && !over_tcp);
+      // demands that follow the readings: a reading lost or changed on the way changes the run
+      while (auto s = c.NextSensor(5.0)) {
+        const auto& sonar = s->sonar_m.value();
+        c.SendDemand(s->robot, s->tick, 0.1 * sonar[3], 0.5 * (sonar[1] - sonar[5]));
+        EXPECT_EQ(s->tick, last[s->robot] + 1) << "every tick, in order";
+        last[s->robot] = s->tick;
+      }
+      EXPECT_TRUE(c.end().has_value()) << "the end message came through before the close";
+    };
+    std::thread a(drive, std::vector<int>{0, 1}, false), b(drive, std::vector<int>{2}, false),
+        t(drive, std::vector<int>{3}, true);
+    a.join();
+    b.join();
+    t.join();
+    EXPECT_EQ(server.Wait(10), 0);
+    EXPECT_EQ(last, std::vector<int64_t>(4, 29));
+    return Metrics();
+  };
+  const json over_socket = run(false), over_memory = run(true);
+  EXPECT_EQ(over_memory["ticks"], 30);
+  EXPECT_EQ(over_memory["state_hash"], over_socket["state_hash"]);
+  EXPECT_EQ(over_memory["per_robot"], over_socket["per_robot"]);
+  // over TCP the server keeps to the socket: no transport in the welcome
+  auto server = Start(1, {"--time-limit", "1"});
+  RawPeer tcp(server.port());
+  tcp.NextOf("hello");
+  tcp.Send(R"({"type":"join","protocol":"1.3","robots":[0],"transport":"shm"})"
+           "\n");
+  const json welcome = tcp.NextOf("welcome");
+  ASSERT_FALSE(welcome.is_null());
+  EXPECT_FALSE(welcome.contains("transport")) << welcome.dump();
+}
+
+// a controller that writes an impossible counter into its region is closed; the others go on
+TEST_F(ServerTest, ASharedMemoryPeerWithImpossibleCountersIsClosedAndHarmsNobody) {
+  const fs::path socket = dir_.path() / "arena.sock";
+  auto server = Start(2, {"--time-limit", "2", "--listen", "unix:" + socket.string()});
+  std::thread good([&] {
+    client::ConnectOptions o{"", 0, "good", {1}, 1};
+    o.unix_path = socket.string();
+    o.shared_memory = true;
+    client::Client c(o);
+    int64_t last = -1;
+    while (auto s = c.NextSensor(5.0)) {
+      c.SendDemand(1, s->tick, 0.2, 0.0);
+      last = s->tick;
+    }
+    EXPECT_EQ(last, 19) << "the good controller saw every tick";
+  });
+  // the bad one speaks the handshake by hand to get at its region
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strcpy(addr.sun_path, socket.c_str());
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  std::string text;
+  char chunk[4096];
+  while (text.find('\n') == std::string::npos) {
+    const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
+    ASSERT_GT(n, 0);
+    text.append(chunk, size_t(n));
+  }
+  const std::string join = R"({"type":"join","protocol":"1.3","robots":[0],"transport":"shm"})"
+                           "\n";
+  ASSERT_EQ(::send(fd, join.data(), join.size(), 0), ssize_t(join.size()));
+  iovec iov{chunk, sizeof chunk};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int))];
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
+  const ssize_t n = ::recvmsg(fd, &msg, 0);
+  ASSERT_GT(n, 0);
+  EXPECT_NE(std::string(chunk, size_t(n)).find(R"("transport":"shm")"), std::string::npos);
+  cmsghdr* c = CMSG_FIRSTHDR(&msg);
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(c->cmsg_type, SCM_RIGHTS);
+  int region;
+  std::memcpy(&region, CMSG_DATA(c), sizeof region);
+  // the up ring's written counter, where PROTOCOL.md puts it: far past what a ring holds
+  auto* page = static_cast<uint8_t*>(::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, region, 0));
+  ASSERT_NE(page, MAP_FAILED);
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(page), 8), "rnalink1");
+  // once the run has started (the first sensor message is in the down ring, written counter at 64)
+  const auto* down_written = reinterpret_cast<const std::atomic<uint64_t>*>(page + 64);
+  for (const auto until = Clock::now() + std::chrono::seconds(5); down_written->load() == 0;) {
+    ASSERT_LT(Clock::now(), until) << "no sensor message";
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const uint64_t impossible = uint64_t(1) << 40;
+  std::memcpy(page + 320, &impossible, sizeof impossible);
+  ASSERT_EQ(::send(fd, "\n", 1, 0), 1);  // the doorbell
+  pollfd p{fd, POLLIN, 0};
+  ASSERT_EQ(::poll(&p, 1, 5000), 1);
+  bool closed = false;
+  for (int i = 0; i < 100 && !closed; ++i) {
+    const ssize_t r = ::recv(fd, chunk, sizeof chunk, 0);
+    closed = r == 0 || (r < 0 && errno == ECONNRESET);
+  }
+  EXPECT_TRUE(closed) << "the server closes the connection";
+  good.join();
+  ASSERT_EQ(server.Wait(10), 0) << (std::stringstream() << std::ifstream(dir_.path() / "server.log").rdbuf()).str();
+  EXPECT_EQ(Metrics()["per_robot"][0]["broken_reason"], "disconnect");
+  ::munmap(page, 4096);
+  ::close(region);
+  ::close(fd);
+}
+
+// a lockstep tick whose lines do not fit in the region (300 robots with the laser on one
+// connection, about 1.4 MB): the server writes what fits, the controller rings when it has made
+// room, and every line arrives whole
+TEST_F(ServerTest, ALockstepTickLargerThanTheRegionArrivesWhole) {
+  std::string rows = "    " + std::string(52, '#') + "\n";
+  for (int y = 0; y < 40; ++y) rows += "    #" + std::string(50, '.') + "#\n";
+  rows += "    " + std::string(52, '#') + "\n";
+  std::string poses;
+  std::vector<int> ids;
+  for (int i = 0; i < 300; ++i) {
+    poses += (i ? ", [" : "[") + std::to_string(2.0 + 2.5 * (i % 20)) + ", " + std::to_string(2.0 + 2.5 * (i / 20)) +
+             ", 0.5]";
+    ids.push_back(i);
+  }
+  const auto world = dir_.Write("big.yaml", "map:\n  ascii: |\n" + rows +
+                                                "  resolution_m: 1.0\nzones:\n  - {name: home, min_m: [1, 1], max_m: "
+                                                "[4, 41]}\n  - {name: goal, min_m: [38, 1], max_m: [41, 41]}\n"
+                                                "robots:\n  poses: [" +
+                                                poses + "]\n  sensors: [position, compass, odometry, sonar, laser]\n");
+  const fs::path socket = dir_.path() / "arena.sock";
+  ServerProcess server(world,
+                       {"--time-limit", "1", "--deadline", "20", "--listen", "unix:" + socket.string(), "--metrics",
+                        (dir_.path() / "metrics.json").string()},
+                       dir_.path() / "server.log");
+  client::ConnectOptions o{"", 0, "packed", ids, 0};
+  o.unix_path = socket.string();
+  o.shared_memory = true;
+  client::Client c(o);
+  ASSERT_TRUE(c.shared_memory());
+  std::vector<int> messages(11, 0), lasers(11, 0);
+  while (auto s = c.NextSensor(30.0)) {
+    ++messages.at(size_t(s->tick));
+    if (s->laser_m) ++lasers.at(size_t(s->tick));
+    c.SendDemand(s->robot, s->tick, 0.1, 0.0);
+  }
+  ASSERT_EQ(server.Wait(10), 0);
+  std::vector<int> expected(10, 300);
+  expected.push_back(0);
+  EXPECT_EQ(messages, expected) << "every robot's message of every tick";
+  EXPECT_EQ(lasers[0] + lasers[1], 300) << "the laser's ticks carry 300 scans";
+  EXPECT_EQ(ReadJson(dir_.path() / "metrics.json")["per_robot"][0]["broken"], false) << "no deadline missed";
+}
+
+// a controller that stops reading while the server writes faster than the region holds: the server
+// queues and drops stale sensor messages as on a socket, and what the controller reads afterwards is
+// whole lines of ever later ticks
+TEST_F(ServerTest, ASharedMemoryReaderThatFallsBehindGetsWholeLinesAfterwards) {
+  const fs::path socket = dir_.path() / "arena.sock";
+  auto server =
+      Start(10, {"--mode", "realtime", "--speedup", "10", "--time-limit", "60", "--listen", "unix:" + socket.string()},
+            "[position, compass, odometry, sonar, laser, regions, landmarks]");
+  client::ConnectOptions o{"", 0, "slow", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9}, 0};
+  o.unix_path = socket.string();
+  o.shared_memory = true;
+  client::Client c(o);
+  ASSERT_TRUE(c.shared_memory());
+  auto first = c.NextSensor(5.0);
+  ASSERT_TRUE(first);
+  // 2 s at 10x: 200 ticks of 10 laser messages, some 5 MB, beyond the 1 MiB ring
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::vector<int64_t> last(10, -1);
+  int64_t newest = 0;
+  int got = 0;
+  const auto start = Clock::now();
+  while (Clock::now() - start < std::chrono::seconds(1)) {
+    auto s = c.NextSensor(1.0);  // a torn line would throw here
+    ASSERT_TRUE(s);
+    EXPECT_GT(s->tick, last[s->robot]) << "each robot's ticks only go forward";
+    last[s->robot] = s->tick;
+    newest = std::max(newest, s->tick);
+    ++got;
+  }
+  EXPECT_GT(newest, first->tick + 200) << "the controller caught up with the run";
+  EXPECT_GT(got, 1000);
+  server.process().Signal(SIGTERM);
+  ASSERT_EQ(server.Wait(10), 0);
+  EXPECT_GT(Metrics()["sessions"]["sensor_dropped"].get<int>(), 0) << "stale sensor messages went, as on a socket";
 }
 
 TEST_F(ServerTest, EveryBadInputGetsItsTypedErrorAndHarmsNobody) {

@@ -17,3 +17,6 @@ arena_test(protocol_framer_test SOURCES framer_test.cpp
 
 arena_test(protocol_golden_test SOURCES golden_test.cpp
   LIBS arena::protocol nlohmann_json::nlohmann_json LABELS protocol)
+
+arena_test(protocol_shared_link_test SOURCES shared_link_test.cpp
+  LIBS arena::protocol LABELS protocol)

@@ -88,14 +88,15 @@ std::vector<ServerMessage> SampleServerMessages() {
   hello.crumb_address = "127.255.255.255";
   hello.run = "20240513-120000-4f2a";
 
-  Welcome welcome{{0, 1}, Mode::kLockstep, 0, "r1", 5.0, std::string(64, 'a')};
+  Welcome welcome{{0, 1}, Mode::kLockstep, 0, "r1", 5.0, std::string(64, 'a'), ""};
+  Welcome shared{{2}, Mode::kLockstep, 0, "r1", 5.0, std::string(64, 'a'), "shm"};
   Error error{ErrorCode::kRobotTaken, "robot 3 is driven by another connection", 3, false};
   Error fatal{ErrorCode::kVersionMismatch, "version 2.0 is not compatible with 1.0", std::nullopt, true};
   Datagrams datagrams{{SampleDatagram(1, 7), SampleDatagram(2, 0)}};
   Sensor bare;
   bare.robot = 0;
   bare.tick = 0;
-  return {hello, welcome, FullSensor(), bare, error, fatal, datagrams, Datagrams{}, End{"time_limit", 1200}};
+  return {hello, welcome, shared, FullSensor(), bare, error, fatal, datagrams, Datagrams{}, End{"time_limit", 1200}};
 }
 
 std::vector<ClientMessage> SampleClientMessages() {
@@ -105,11 +106,14 @@ std::vector<ClientMessage> SampleClientMessages() {
   Join by_count;
   by_count.name = "random \"walker\" \xc3\xa9";
   by_count.count = 4;
+  Join shared;
+  shared.count = 1;
+  shared.transport = "shm";
   Demand plain{2, 17, 0.5, -0.125, std::nullopt};
   Demand with_crumbs{1, 17, 0.5, 0.0, std::vector<CrumbDatagram>{SampleDatagram(1, 7), SampleDatagram(1, 8)}};
   Demand empty_crumbs{1, 18, 0.0, 0.0, std::vector<CrumbDatagram>{}};
   Report report{2, {{"random_walk_fraction", 0.25}, {"crumbs_sent", 120}, {"odd \"name\"\n", -1e-9}}};
-  return {by_ids, by_count, plain, with_crumbs, empty_crumbs, Fetch{{{1, 7}, {2, 0}}}, Fetch{}, report, Bye{}};
+  return {by_ids, by_count, shared, plain, with_crumbs, empty_crumbs, Fetch{{{1, 7}, {2, 0}}}, Fetch{}, report, Bye{}};
 }
 
 // exact wire forms: these are the contract, as in PROTOCOL.md
@@ -124,10 +128,13 @@ TEST(Codec, EncodesJoinExactly) {
   Join join;
   join.name = "ant";
   join.robots = std::vector<int>{3};
-  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.2\",\"name\":\"ant\",\"robots\":[3]}\n");
+  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.3\",\"name\":\"ant\",\"robots\":[3]}\n");
   join.robots.reset();
   join.count = 2;
-  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.2\",\"name\":\"ant\",\"count\":2}\n");
+  EXPECT_EQ(Encode(ClientMessage{join}), "{\"type\":\"join\",\"protocol\":\"1.3\",\"name\":\"ant\",\"count\":2}\n");
+  join.transport = "shm";
+  EXPECT_EQ(Encode(ClientMessage{join}),
+            "{\"type\":\"join\",\"protocol\":\"1.3\",\"name\":\"ant\",\"count\":2,\"transport\":\"shm\"}\n");
 }
 
 TEST(Codec, EncodesSensorExactly) {
@@ -467,6 +474,10 @@ TEST(DecodeErrors, Join) {
       {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":[0,-3]}", ErrorCode::kBadField,
        "join.robots[1]: must be >= 0"},
       {"{\"type\":\"join\",\"protocol\":\"1.0\",\"robots\":3}", ErrorCode::kBadField, "join.robots: expected an array"},
+      {"{\"type\":\"join\",\"protocol\":\"1.3\",\"count\":1,\"transport\":\"pipe\"}", ErrorCode::kBadField,
+       "join.transport: expected \"shm\" or \"socket\""},
+      {"{\"type\":\"join\",\"protocol\":\"1.3\",\"count\":1,\"transport\":1}", ErrorCode::kBadField,
+       "join.transport: expected a string"},
       {"{\"type\":\"join\",\"protocol\":\"1.0\",\"name\":5,\"count\":1}", ErrorCode::kBadField,
        "join.name: expected a string"},
   });

@@ -42,7 +42,7 @@ def encode_any(message, direction: str) -> str:
 
 
 def test_cases_file_is_format_1():
-    assert CASES["format"] == 1 and CASES["protocol"] == "1.2"
+    assert CASES["format"] == 1 and CASES["protocol"] == "1.3"
     names = [c["name"] for c in CASES["cases"]]
     assert len(names) == len(set(names)) and len(names) > 100
 

@@ -33,6 +33,8 @@ def test_parse_address():
     assert parse_address("unix:run/a.sock").unix_path == "run/a.sock"
     u = parse_address("arena-server listening tcp=127.0.0.1:47000 udp=47001 run=x unix=run/a.sock")
     assert u.unix_path == "run/a.sock" and str(u) == "unix:run/a.sock"
+    # the shared-memory transport's address: this client keeps to the socket it names
+    assert parse_address("shm:run/a.sock").unix_path == "run/a.sock"
 
 
 def test_unix_domain_socket_beside_tcp(server_bin, tmp_path):
@@ -67,7 +69,7 @@ def test_unix_domain_socket_beside_tcp(server_bin, tmp_path):
 
 def test_handshake_demands_fetch_report_bye(server):
     a = Client.connect(server.address, name="py-a")
-    assert a.hello.protocol == "1.2" and a.hello.mode == "lockstep" and a.hello.run == server.run
+    assert a.hello.protocol == "1.3" and a.hello.mode == "lockstep" and a.hello.run == server.run
     assert a.hello.crumb_port == server.udp_port and a.hello.free_robots == [0, 1]
     assert a.welcome.robots == [0] and a.lockstep and a.welcome.deadline_s > 0
     b = Client.connect(server.address, name="py-b", robots=[1])

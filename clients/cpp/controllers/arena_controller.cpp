@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   int count = 1, report_every = 10;
   controllers::ControllerParams p;
   app.add_option("--type", type, "random, directed or ant")->check(CLI::IsMember({"random", "directed", "ant"}));
-  app.add_option("--server", server, "HOST:PORT or unix:PATH of arena-server (or its 'listening' line)")->required();
+  app.add_option("--server", server, "HOST:PORT, unix:PATH or shm:PATH of arena-server (or its 'listening' line)")
+      ->required();
   app.add_option("--robot", robots, "robot ids to drive (default: the next free one)");
   app.add_option("--count", count, "how many free robots to drive when --robot is not given");
   app.add_option("--seed", seed, "seed of the controller's random choices");
@@ -80,6 +81,7 @@ int main(int argc, char** argv) {
     const auto address = client::ParseAddress(server);
     client::ConnectOptions options{address.host, address.port, name.empty() ? type : name, robots, count};
     options.unix_path = address.unix_path;
+    options.shared_memory = address.shared_memory;
     client::Client link(options);
     client::CrumbChannel channel(uint16_t(link.hello().crumb_port), link.hello().crumb_address, link.hello().run,
                                  link.welcome().crumb_key);

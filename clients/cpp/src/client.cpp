@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -17,12 +18,12 @@
 namespace arena::client {
 
 using protocol::ErrorCode;
-using Clock = std::chrono::steady_clock;
 
 ServerAddress ParseAddress(const std::string& text) {
   static const std::regex kTcp(R"(tcp=([^ :]+):(\d+))"), kPlain(R"(^([^ :]+):(\d+)$)");
-  static const std::regex kUnixField(R"((?:^| )unix=(\S+))"), kUnix(R"(^unix:(.+)$)");
+  static const std::regex kUnixField(R"((?:^| )unix=(\S+))"), kUnix(R"(^unix:(.+)$)"), kShm(R"(^shm:(.+)$)");
   std::smatch m;
+  if (std::regex_match(text, m, kShm)) return {"", 0, m[1].str(), true};
   if (std::regex_search(text, m, kUnixField) || std::regex_match(text, m, kUnix)) return {"", 0, m[1].str()};
   if (std::regex_search(text, m, kTcp) || std::regex_match(text, m, kPlain))
     return {m[1].str(), uint16_t(std::stoi(m[2].str()))};
@@ -92,6 +93,7 @@ Client::Client(const ConnectOptions& options) {
   hello_ = std::get<protocol::Hello>(*first);
   protocol::Join join;
   join.name = options.name;
+  if (options.shared_memory && !options.unix_path.empty()) join.transport = "shm";
   if (options.robots.empty())
     join.count = options.count;
   else
@@ -102,6 +104,7 @@ Client::Client(const ConnectOptions& options) {
     if (!reply) throw ClientError(std::nullopt, "no welcome from the server");
     if (auto* w = std::get_if<protocol::Welcome>(&*reply)) {
       welcome_ = *w;
+      if (welcome_.transport == "shm") AttachLink();
       break;
     }
     if (auto* e = std::get_if<protocol::Error>(&*reply)) throw ClientError(e->code, "join refused: " + e->message);
@@ -110,6 +113,7 @@ Client::Client(const ConnectOptions& options) {
 }
 
 Client::~Client() {
+  if (received_fd_ >= 0) ::close(received_fd_);
   if (fd_ >= 0) {
     try {
       Flush();
@@ -127,6 +131,7 @@ void Client::SendRaw(const std::string& line) {
 void Client::Queue(const std::string& line) { unsent_ += line; }
 
 void Client::Flush() {
+  if (link_) return FlushToLink();
   size_t sent = 0;
   while (sent < unsent_.size()) {
     const ssize_t n = ::send(fd_, unsent_.data() + sent, unsent_.size() - sent, MSG_NOSIGNAL);
@@ -146,7 +151,9 @@ void Client::FlushUnlessMoreToRead() {
 
 std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
   const auto deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+      timeout_s < 0
+          ? Clock::time_point::max()
+          : Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   char buffer[65536];
   while (true) {
     while (auto event = framer_.Pop()) {
@@ -160,28 +167,132 @@ std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
       if (!decoded) throw ClientError(decoded.error().code, "bad message from the server: " + decoded.error().message);
       return std::move(decoded).value();
     }
+    if (link_ && ReadLink(buffer, sizeof buffer)) continue;  // the region outlives a closed socket
     if (fd_ < 0) return std::nullopt;
     if (!unsent_.empty()) Flush();  // never wait for the server with an answer unsent
+    if (link_ && lockstep() && SpinForLink(deadline)) continue;
+    if (link_ && !link_->SleepUnlessIncoming()) continue;
     int wait_ms = -1;
     if (timeout_s >= 0) {
       // rounded up to whole milliseconds: poll must not give up before the deadline
       const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now()).count();
-      if (left < 0) return std::nullopt;
-      wait_ms = int((left + 999) / 1000);
+      wait_ms = left < 0 ? 0 : int((left + 999) / 1000);
     }
     pollfd p{fd_, POLLIN, 0};
-    const int ready = ::poll(&p, 1, wait_ms);
+    const int ready = wait_ms == 0 ? 0 : ::poll(&p, 1, wait_ms);
     if (ready < 0 && errno == EINTR) continue;
-    if (ready == 0) return std::nullopt;
-    const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+    if (ready == 0) {
+      if (link_) link_->Wake();
+      return std::nullopt;
+    }
+    const ssize_t n = ReceiveFromSocket(buffer, sizeof buffer, 0);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       ::close(fd_);
       fd_ = -1;
-      continue;  // hand out what is already framed, then report the close
+      continue;  // hand out what is already framed (or in the region), then report the close
     }
-    framer_.Feed(std::string_view(buffer, size_t(n)));
+    if (link_)
+      link_->Wake();  // doorbells: the region has news
+    else
+      framer_.Feed(std::string_view(buffer, size_t(n)));
   }
+}
+
+// recvmsg, to take a descriptor the server attaches (the shared-memory region with the welcome)
+ssize_t Client::ReceiveFromSocket(char* buffer, size_t size, int flags) {
+  iovec iov{buffer, size};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int) * 4)];
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
+  const ssize_t n = ::recvmsg(fd_, &msg, flags | MSG_CMSG_CLOEXEC);
+  if (n < 0) return n;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_RIGHTS) continue;
+    const size_t count = (c->cmsg_len - CMSG_LEN(0)) / sizeof(int);
+    for (size_t i = 0; i < count; ++i) {
+      int fd;
+      std::memcpy(&fd, CMSG_DATA(c) + i * sizeof(int), sizeof fd);
+      if (received_fd_ >= 0) ::close(received_fd_);  // only the newest counts
+      received_fd_ = fd;
+    }
+  }
+  return n;
+}
+
+void Client::AttachLink() {
+  if (received_fd_ < 0) throw ClientError(std::nullopt, "the welcome grants shared memory but carries no region");
+  try {
+    link_.emplace(protocol::SharedLink::Attach(received_fd_));
+  } catch (const std::runtime_error& e) {
+    throw ClientError(std::nullopt, std::string("shared memory: ") + e.what());
+  }
+  received_fd_ = -1;  // the link owns it
+  link_->ReleaseFd();
+  // from here on the socket carries doorbells only: what followed the welcome in its buffer is one
+  framer_.Reset();
+}
+
+bool Client::ReadLink(char* buffer, size_t size) {
+  const size_t n = link_->Read({buffer, size});
+  if (link_->broken()) throw ClientError(std::nullopt, "shared memory: the server wrote an impossible ring counter");
+  if (n == 0) return false;
+  framer_.Feed(std::string_view(buffer, n));
+  if (link_->TakePeerWaiting()) RingDoorbell();
+  return true;
+}
+
+// In lockstep the next message comes as soon as the slowest controller has answered, typically
+// within a fraction of a millisecond: polling the region (one load) and yielding the core between
+// polls costs less than sleeping on the socket and being woken (bench/README.md, "The
+// shared-memory transport"). True when something arrived.
+bool Client::SpinForLink(Clock::time_point deadline) const {
+  const auto until =
+      std::min(deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double>(protocol::SharedLink::kSpinSeconds)));
+  do {
+    if (link_->HasIncoming()) return true;
+    sched_yield();
+  } while (Clock::now() < until);
+  return link_->HasIncoming();
+}
+
+void Client::FlushToLink() {
+  size_t sent = 0;
+  while (sent < unsent_.size()) {
+    const size_t n = link_->Write(std::string_view(unsent_).substr(sent));
+    if (link_->broken()) {
+      unsent_.clear();
+      throw ClientError(std::nullopt, "shared memory: the server wrote an impossible ring counter");
+    }
+    sent += n;
+    if (n > 0 && link_->PeerAsleep()) RingDoorbell();
+    if (sent < unsent_.size() && link_->WaitUnlessRoom()) WaitForDoorbell();
+  }
+  unsent_.clear();
+}
+
+void Client::WaitForDoorbell() {
+  char bells[256];
+  while (fd_ >= 0) {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, -1) < 0 && errno != EINTR) break;
+    const ssize_t n = ::recv(fd_, bells, sizeof bells, MSG_DONTWAIT);
+    if (n > 0) return;
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    break;
+  }
+  unsent_.clear();
+  throw ClientError(std::nullopt, "send: the server closed the connection");
+}
+
+void Client::RingDoorbell() {
+  // a full socket buffer holds doorbells the server has not read yet: one more adds nothing
+  const char bell = '\n';
+  (void)::send(fd_, &bell, 1, MSG_DONTWAIT | MSG_NOSIGNAL);
 }
 
 std::optional<protocol::ServerMessage> Client::NextMessage(double timeout_s) {

@@ -30,7 +30,7 @@ from .messages import (Bye, CrumbDatagram, DatagramId, Datagrams, Demand, End, E
 _TCP = re.compile(r"tcp=([^ :]+):(\d+)")
 _PLAIN = re.compile(r"^([^ :]+):(\d+)$")
 _UNIX_FIELD = re.compile(r"(?:^| )unix=(\S+)")
-_UNIX = re.compile(r"^unix:(.+)$")
+_UNIX = re.compile(r"^(?:unix|shm):(.+)$")
 
 
 @dataclass
@@ -48,7 +48,8 @@ class ServerAddress:
 
 def parse_address(text: str) -> ServerAddress:
     """Parses "HOST:PORT", "unix:PATH", or the first line arena-server prints (its unix=PATH when it has one,
-    else its tcp=HOST:PORT); raises ClientError."""
+    else its tcp=HOST:PORT); raises ClientError. "shm:PATH" (the shared-memory transport, which this client
+    does not speak) is read as the Unix-domain socket at PATH: the lines go through the socket."""
     u = _UNIX_FIELD.search(text) or _UNIX.match(text.strip())
     if u:
         return ServerAddress("", 0, u.group(1))

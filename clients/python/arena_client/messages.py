@@ -12,10 +12,10 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple, Union
 from .errors import ErrorCode
 
 # the shared constants below are copies of protocol/constants.json; tests/python/test_constants.py keeps them equal
-VERSION = "1.2"
+VERSION = "1.3"
 """The protocol version this package speaks, as sent in ``join``."""
 VERSION_MAJOR = 1
-VERSION_MINOR = 2
+VERSION_MINOR = 3
 MAX_LINE_BYTES = 65536
 """Longest line, in bytes, excluding the terminating "\\n" (or "\\r\\n")."""
 MAX_DATAGRAM_BYTES = 1400

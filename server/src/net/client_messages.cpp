@@ -28,9 +28,19 @@ void Server::Impl::Handle(Session& s, protocol::Join& join) {
     return s.SendError(refused->code, std::move(refused->message), false, refused->robot);
   s.SetJoined(join.name, ids);
   protocol::Welcome w{
-      ids, opt.mode, world.tick(), opt.run_id, opt.mode == Mode::kLockstep ? opt.deadline_s : 0.0, relay.crumb_key()};
-  s.Send(protocol::Encode(protocol::ServerMessage(w)));
-  spdlog::info("session {} ({}) '{}' drives {} robot(s)", s.id(), s.peer(), join.name, ids.size());
+      ids, opt.mode, world.tick(), opt.run_id, opt.mode == Mode::kLockstep ? opt.deadline_s : 0.0, relay.crumb_key(),
+      ""};
+  // the shared-memory transport when asked for and possible; else the socket, which the welcome says by omission
+  bool shared = false;
+  if (join.transport == "shm" && s.CanShareMemory()) {
+    w.transport = "shm";
+    shared = s.StartSharedMemory(protocol::Encode(protocol::ServerMessage(w)));
+    if (!shared) w.transport.clear();
+  }
+  if (!shared) s.Send(protocol::Encode(protocol::ServerMessage(w)));
+  if (s.shared_memory()) ++shared_links;
+  spdlog::info("session {} ({}) '{}' drives {} robot(s){}", s.id(), s.peer(), join.name, ids.size(),
+               shared ? " over shared memory" : "");
   if (!started) {
     if (registry.ClaimedCount() >= opt.wait_for) StartTicks();
   } else {  // realtime: the robot is live at once

@@ -1,5 +1,6 @@
 #include "arena/net/server.h"
 
+#include <sched.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -128,6 +129,37 @@ void Server::Impl::AwaitDemands() {
       if (barrier.awaiting(i)) Break(i, "deadline");
     Advance();
   });
+  if (shared_links > 0)
+    asio::post(io,
+               [this, until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                                 protocol::SharedLink::kSpinSeconds))] { PollLinks(until); });
+}
+
+// Lockstep over shared memory: the demands of this tick are read by polling the regions for up
+// to SharedLink::kSpinSeconds, yielding the core between polls (to the controllers, if they run
+// here), and in slices so that the other handlers (timers, sockets) run between them. Controllers
+// need not ring while the server polls; after that it sleeps and they ring.
+void Server::Impl::PollLinks(Clock::time_point until) {
+  if (ended) return;
+  SetLinksPolling(true);
+  constexpr int kPollsPerSlice = 32;
+  for (int i = 0; i < kPollsPerSlice; ++i) {
+    for (auto& [id, session] : registry.sessions())
+      if (session->shared_memory()) session->PollLink();
+    // answered: Advance is posted, and its AwaitDemands polls again
+    if (ended || barrier.awaiting_count() == 0) return;
+    sched_yield();
+  }
+  if (Clock::now() < until) {
+    asio::post(io, [this, until] { PollLinks(until); });
+    return;
+  }
+  SetLinksPolling(false);
+}
+
+void Server::Impl::SetLinksPolling(bool polling) {
+  for (auto& [id, session] : registry.sessions())
+    if (session->shared_memory()) session->SetPolling(polling);
 }
 
 void Server::Impl::AdvanceWhenAnswered() {
@@ -220,6 +252,7 @@ void Server::Impl::End(const std::string& reason) {
   wall_end = Clock::now();
   clock.Stop();
   barrier.Cancel();
+  SetLinksPolling(false);  // controllers ring again: their byes are read
   start_timer.cancel();
   signals.cancel();
   boost::system::error_code ec;

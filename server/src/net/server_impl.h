@@ -37,6 +37,8 @@ struct Server::Impl : SessionHost {
   void Begin();
   void StartTicks();
   void AwaitDemands();
+  void PollLinks(Clock::time_point until);
+  void SetLinksPolling(bool polling);
   void AdvanceWhenAnswered();
   void Advance();
   void StepAndPublish();
@@ -86,6 +88,7 @@ struct Server::Impl : SessionHost {
   RadioModel radio;
   std::unique_ptr<RealtimeRadio> realtime_radio;  // realtime with the radio model: a crumb port per connection
   bool started = false, ended = false;
+  int shared_links = 0;  // connections that joined over shared memory
   std::string end_reason;
   Clock::time_point run_start, wall_end;
   std::optional<int> deliveries_at_first_goal;

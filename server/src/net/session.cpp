@@ -1,6 +1,9 @@
 #include "session.h"
 
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
+
+#include <cstring>
 
 namespace arena::net {
 
@@ -23,7 +26,9 @@ Session::Session(asio::ip::tcp::socket socket, SessionHost& host, int id, Sessio
 
 Session::Session(asio::local::stream_protocol::socket socket, SessionHost& host, int id, SessionLimits limits)
     : Session(Accepted{asio::generic::stream_protocol::socket(std::move(socket)), "unix", "unix:" + std::to_string(id)},
-              host, id, limits) {}
+              host, id, limits) {
+  unix_ = true;
+}
 
 Session::Session(Accepted accepted, SessionHost& host, int id, SessionLimits limits)
     : socket_(std::move(accepted.socket)),
@@ -64,6 +69,7 @@ void Session::Read() {
                           [self = shared_from_this()](boost::system::error_code ec, size_t n) {
                             if (self->closed_) return;
                             if (ec) {
+                              self->PollLink();  // what the peer wrote before it closed (its bye)
                               self->Close();
                               return;
                             }
@@ -85,6 +91,13 @@ bool Session::TakeToken() {
 }
 
 void Session::HandleBytes(std::string_view bytes) {
+  if (!link_) return HandleLines(bytes);
+  // a doorbell: the peer wrote to the region, or made room in it
+  PollLink();
+  Write();
+}
+
+void Session::HandleLines(std::string_view bytes) {
   framer_.Feed(bytes);
   while (auto event = framer_.Pop()) {
     if (closed_ || close_after_write_) return;
@@ -144,6 +157,7 @@ void Session::SendError(ErrorCode code, std::string message, bool fatal, std::op
 }
 
 void Session::Write() {
+  if (link_) return WriteToLink();
   if (write_in_flight_ || closed_) return;
   if (queue_.empty()) {
     if (close_after_write_) Close();
@@ -166,9 +180,112 @@ void Session::Write() {
   });
 }
 
+bool Session::CanShareMemory() const {
+  return unix_ && !link_ && !closed_ && !close_after_write_ && !write_in_flight_ && queue_.empty();
+}
+
+bool Session::StartSharedMemory(const std::string& welcome) {
+  try {
+    link_.emplace(protocol::SharedLink::Create());
+  } catch (const std::exception& e) {
+    spdlog::warn("session {} ({}): no shared memory ({}); the socket carries the lines", id_, peer_, e.what());
+    return false;
+  }
+  // the welcome and the descriptor in one message: the peer gets both with one recvmsg
+  iovec iov{const_cast<char*>(welcome.data()), welcome.size()};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int))] = {};
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
+  cmsghdr* c = CMSG_FIRSTHDR(&msg);
+  c->cmsg_level = SOL_SOCKET;
+  c->cmsg_type = SCM_RIGHTS;
+  c->cmsg_len = CMSG_LEN(sizeof(int));
+  const int fd = link_->fd();
+  std::memcpy(CMSG_DATA(c), &fd, sizeof fd);
+  const ssize_t sent = ::sendmsg(socket_.native_handle(), &msg, MSG_DONTWAIT | MSG_NOSIGNAL);
+  link_->ReleaseFd();
+  ++stats_.messages_out;
+  // nothing else was queued on the socket, so a short write means the peer is gone or stuck
+  if (sent != ssize_t(welcome.size())) {
+    spdlog::warn("session {} ({}): welcome not written ({}); closing", id_, peer_,
+                 sent < 0 ? std::strerror(errno) : "short write");
+    Close();
+    return true;
+  }
+  link_->SleepUnlessIncoming();  // the server reads the region when the peer rings, or while polling
+  return true;
+}
+
+bool Session::PollLink() {
+  if (!link_ || closed_) return false;
+  bool any = false;
+  while (const size_t n = link_->Read(link_buffer_)) {
+    any = true;
+    HandleLines(std::string_view(link_buffer_.data(), n));
+    if (closed_) return true;
+  }
+  if (link_->broken()) {
+    spdlog::warn("session {} ({}): the peer wrote an impossible ring counter; closing", id_, peer_);
+    Close();
+    return any;
+  }
+  if (any && link_->TakePeerWaiting()) RingDoorbell();
+  return any;
+}
+
+void Session::SetPolling(bool polling) {
+  if (!link_ || closed_) return;
+  if (polling) return link_->Wake();
+  while (!link_->SleepUnlessIncoming() && !closed_) PollLink();
+}
+
+void Session::WriteToLink() {
+  if (closed_) return;
+  bool wrote = false;
+  while (!queue_.empty()) {
+    Outgoing& next = queue_.front();
+    const size_t n = link_->Write(next.bytes);
+    if (link_->broken()) {
+      spdlog::warn("session {} ({}): the peer wrote an impossible ring counter; closing", id_, peer_);
+      Close();
+      return;
+    }
+    wrote |= n > 0;
+    queued_bytes_ -= n;
+    if (n == next.bytes.size()) {
+      queue_.pop_front();
+      continue;
+    }
+    // the rest waits for the peer to make room (it rings then); a line begun is never dropped
+    next.bytes.erase(0, n);
+    next.droppable = false;
+    if (link_->WaitUnlessRoom()) break;
+  }
+  if (wrote && link_->PeerAsleep()) RingDoorbell();
+  if (queue_.empty() && close_after_write_) CloseSoon();
+}
+
+void Session::CloseSoon() {
+  // as a socket's write completes: after the handler that wrote (the server writes its metrics
+  // before the connections it ends close)
+  asio::post(socket_.get_executor(), [self = shared_from_this()] { self->Close(); });
+}
+
+void Session::RingDoorbell() {
+  // a full socket buffer holds doorbells the peer has not read yet: one more adds nothing
+  const char bell = '\n';
+  (void)::send(socket_.native_handle(), &bell, 1, MSG_DONTWAIT | MSG_NOSIGNAL);
+}
+
 void Session::CloseAfterWrite() {
   close_after_write_ = true;
-  if (!write_in_flight_ && queue_.empty()) Close();
+  if (link_ && queue_.empty())
+    CloseSoon();
+  else if (!write_in_flight_ && queue_.empty())
+    Close();
 }
 
 void Session::Close() {

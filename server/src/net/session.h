@@ -6,13 +6,16 @@
 #include <utility>
 #include <boost/asio.hpp>
 // clang-format on
+#include <array>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "arena/protocol/codec.h"
 #include "arena/protocol/framer.h"
+#include "arena/protocol/shared_link.h"
 
 namespace arena::net {
 
@@ -95,6 +98,20 @@ class Session : public std::enable_shared_from_this<Session> {
   /// Records a successful join.
   void SetJoined(std::string name, std::vector<int> robots);
 
+  /// Whether the shared-memory transport can start now: a Unix-domain connection with nothing
+  /// queued or being written.
+  bool CanShareMemory() const;
+  /// Starts the shared-memory transport: sends `welcome` with the region's descriptor attached;
+  /// from then on lines go through the region and the socket carries doorbells. False (nothing
+  /// sent) when the OS gives no region.
+  bool StartSharedMemory(const std::string& welcome);
+  bool shared_memory() const { return link_.has_value(); }
+  /// Handles what the region holds from the peer; whether there was anything.
+  bool PollLink();
+  /// Polling: the server reads the region in a loop and the peer need not ring; not polling:
+  /// the server sleeps and the peer rings after it writes.
+  void SetPolling(bool polling);
+
  private:
   struct Accepted {
     boost::asio::generic::stream_protocol::socket socket;
@@ -104,7 +121,11 @@ class Session : public std::enable_shared_from_this<Session> {
   Session(Accepted accepted, SessionHost& host, int id, SessionLimits limits);
   void Read();
   void HandleBytes(std::string_view bytes);
+  void HandleLines(std::string_view bytes);
   void Write();
+  void WriteToLink();
+  void CloseSoon();
+  void RingDoorbell();
   bool TakeToken();
 
   boost::asio::generic::stream_protocol::socket socket_;
@@ -134,6 +155,9 @@ class Session : public std::enable_shared_from_this<Session> {
   double tokens_ = 0;
   double last_refill_s_ = 0.0;
   SessionStats stats_;
+  bool unix_ = false;
+  std::optional<protocol::SharedLink> link_;
+  std::array<char, 65536> link_buffer_;
 };
 
 }  // namespace arena::net

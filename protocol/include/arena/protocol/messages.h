@@ -74,6 +74,7 @@ struct Welcome {
   std::string run;
   double deadline_s = 0.0;  ///< lockstep per-tick deadline, wall seconds; 0 in realtime
   std::string crumb_key;    ///< 64 hex digits that sign crumb datagrams (PROTOCOL.md, section 9); "" when absent
+  std::string transport;    ///< "shm" when the server granted the shared-memory transport (PROTOCOL.md); "" otherwise
 
   friend bool operator==(const Welcome&, const Welcome&) = default;
 };
@@ -134,6 +135,7 @@ struct Join {
   std::string name;                        ///< controller name, for logs and metrics
   std::optional<std::vector<int>> robots;  ///< distinct ids, at least one
   std::optional<int> count;                ///< >= 1
+  std::string transport;                   ///< "shm" asks for the shared-memory transport; "" (or "socket"): none
 
   friend bool operator==(const Join&, const Join&) = default;
 };

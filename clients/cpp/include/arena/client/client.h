@@ -2,6 +2,7 @@
 // The C++ client library: connect to arena-server, join, read typed sensor messages, send
 // demands and reports (protocol/PROTOCOL.md). Blocking, one thread, POSIX sockets: a
 // controller is a plain loop.
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -12,6 +13,7 @@
 
 #include "arena/protocol/codec.h"
 #include "arena/protocol/framer.h"
+#include "arena/protocol/shared_link.h"
 
 namespace arena::client {
 
@@ -34,6 +36,9 @@ struct ConnectOptions {
   int count = 1;
   double timeout_s = 10.0;     ///< for connecting and the handshake
   std::string unix_path = "";  ///< connect to this Unix-domain socket instead of host:port
+  /// Over the Unix-domain socket, ask for the shared-memory transport (PROTOCOL.md); the socket
+  /// carries the lines when the server does not grant it.
+  bool shared_memory = false;
 };
 
 class Client {
@@ -47,6 +52,8 @@ class Client {
   const protocol::Hello& hello() const { return hello_; }
   const protocol::Welcome& welcome() const { return welcome_; }
   bool lockstep() const { return welcome_.mode == protocol::Mode::kLockstep; }
+  /// Whether the lines go through shared memory (asked for, and granted by the server).
+  bool shared_memory() const { return link_.has_value(); }
 
   /// Blocks for the next sensor message (of any owned robot); std::nullopt when the run
   /// ended or the server closed the connection. Non-fatal errors are kept in errors();
@@ -74,7 +81,9 @@ class Client {
   /// Non-fatal errors the server sent, oldest first.
   const std::vector<protocol::Error>& errors() const { return errors_; }
   /// True once the server has closed the connection.
-  bool closed() const { return fd_ < 0 && framer_.pending() == 0 && backlog_.empty(); }
+  bool closed() const {
+    return fd_ < 0 && framer_.pending() == 0 && backlog_.empty() && !(link_ && link_->HasIncoming());
+  }
   /// Server messages of types this build does not know (a newer MINOR version), skipped.
   uint64_t unknown_messages() const { return unknown_messages_; }
   /// Why the run ended, once it has.
@@ -86,7 +95,16 @@ class Client {
   std::optional<protocol::ServerMessage> NextMessage(double timeout_s = -1);
 
  private:
+  using Clock = std::chrono::steady_clock;
   std::optional<protocol::ServerMessage> ReadMessage(double timeout_s);
+  ssize_t ReceiveFromSocket(char* buffer, size_t size, int flags);
+  // the shared-memory transport
+  void AttachLink();
+  bool ReadLink(char* buffer, size_t size);
+  bool SpinForLink(Clock::time_point deadline) const;
+  void FlushToLink();
+  void WaitForDoorbell();
+  void RingDoorbell();
   void Queue(const std::string& line);  // written by the next Flush
   void Flush();
   void FlushUnlessMoreToRead();
@@ -100,14 +118,17 @@ class Client {
   std::optional<protocol::End> end_;
   std::string out_, unsent_;
   uint64_t unknown_messages_ = 0;
+  int received_fd_ = -1;  // a descriptor the server sent (the shared-memory region)
+  std::optional<protocol::SharedLink> link_;
 };
 
-/// Where to find a server: "HOST:PORT", "unix:PATH", or the first line arena-server prints
+/// Where to find a server: "HOST:PORT", "unix:PATH", "shm:PATH", or the first line arena-server prints
 /// (its unix=PATH when it has one, else its tcp=HOST:PORT).
 struct ServerAddress {
   std::string host;
   uint16_t port = 0;
   std::string unix_path = "";  ///< non-empty: a Unix-domain socket
+  bool shared_memory = false;  ///< "shm:PATH": the Unix-domain socket at PATH, lines through shared memory
 };
 ServerAddress ParseAddress(const std::string& text);
 
