@@ -6,8 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstddef>
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
 #include <stdexcept>
 #include <system_error>
@@ -88,7 +88,7 @@ SharedLink SharedLink::Create() {
 }
 
 SharedLink SharedLink::Attach(int fd) {
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) != 0 || size_t(st.st_size) != kRegionBytes)
     throw std::runtime_error("the shared-memory region has the wrong size");
   // the size must stay: without the seal the other side could shrink it

@@ -19,6 +19,8 @@ namespace arena::client {
 
 using protocol::ErrorCode;
 
+constexpr const char* kBrokenLink = "shared memory: the server wrote an impossible ring counter";
+
 ServerAddress ParseAddress(const std::string& text) {
   static const std::regex kTcp(R"(tcp=([^ :]+):(\d+))"), kPlain(R"(^([^ :]+):(\d+)$)");
   static const std::regex kUnixField(R"((?:^| )unix=(\S+))"), kUnix(R"(^unix:(.+)$)"), kShm(R"(^shm:(.+)$)");
@@ -238,7 +240,7 @@ void Client::AttachLink() {
 
 bool Client::ReadLink(char* buffer, size_t size) {
   const size_t n = link_->Read({buffer, size});
-  if (link_->broken()) throw ClientError(std::nullopt, "shared memory: the server wrote an impossible ring counter");
+  if (link_->broken()) throw ClientError(std::nullopt, kBrokenLink);
   if (n == 0) return false;
   framer_.Feed(std::string_view(buffer, n));
   if (link_->TakePeerWaiting()) RingDoorbell();
@@ -266,7 +268,7 @@ void Client::FlushToLink() {
     const size_t n = link_->Write(std::string_view(unsent_).substr(sent));
     if (link_->broken()) {
       unsent_.clear();
-      throw ClientError(std::nullopt, "shared memory: the server wrote an impossible ring counter");
+      throw ClientError(std::nullopt, kBrokenLink);
     }
     sent += n;
     if (n > 0 && link_->PeerAsleep()) RingDoorbell();

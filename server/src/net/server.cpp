@@ -129,18 +129,19 @@ void Server::Impl::AwaitDemands() {
       if (barrier.awaiting(i)) Break(i, "deadline");
     Advance();
   });
-  if (shared_links > 0)
-    asio::post(io,
-               [this, until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                                 protocol::SharedLink::kSpinSeconds))] { PollLinks(until); });
+  if (shared_links > 0) {
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(protocol::SharedLink::kSpinSeconds));
+    asio::post(io, [this, tick = world.tick(), until] { PollLinks(tick, until); });
+  }
 }
 
 // Lockstep over shared memory: the demands of this tick are read by polling the regions for up
 // to SharedLink::kSpinSeconds, yielding the core between polls (to the controllers, if they run
 // here), and in slices so that the other handlers (timers, sockets) run between them. Controllers
 // need not ring while the server polls; after that it sleeps and they ring.
-void Server::Impl::PollLinks(Clock::time_point until) {
-  if (ended) return;
+void Server::Impl::PollLinks(int64_t tick, Clock::time_point until) {
+  if (ended || world.tick() != tick) return;  // that tick's demands came in through a doorbell
   SetLinksPolling(true);
   constexpr int kPollsPerSlice = 32;
   for (int i = 0; i < kPollsPerSlice; ++i) {
@@ -151,7 +152,7 @@ void Server::Impl::PollLinks(Clock::time_point until) {
     sched_yield();
   }
   if (Clock::now() < until) {
-    asio::post(io, [this, until] { PollLinks(until); });
+    asio::post(io, [this, tick, until] { PollLinks(tick, until); });
     return;
   }
   SetLinksPolling(false);

@@ -37,7 +37,7 @@ struct Server::Impl : SessionHost {
   void Begin();
   void StartTicks();
   void AwaitDemands();
-  void PollLinks(Clock::time_point until);
+  void PollLinks(int64_t tick, Clock::time_point until);
   void SetLinksPolling(bool polling);
   void AdvanceWhenAnswered();
   void Advance();

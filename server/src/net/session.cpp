@@ -222,16 +222,20 @@ bool Session::StartSharedMemory(const std::string& welcome) {
 bool Session::PollLink() {
   if (!link_ || closed_) return false;
   bool any = false;
-  while (const size_t n = link_->Read(link_buffer_)) {
+  // at most a ring's worth per call: a peer that writes without pause cannot hold the server here
+  for (size_t taken = 0; taken < protocol::SharedLink::kRingBytes;) {
+    const size_t n = link_->Read(link_buffer_);
+    if (n == 0) break;
     any = true;
+    taken += n;
     HandleLines(std::string_view(link_buffer_.data(), n));
     if (closed_) return true;
   }
   if (link_->broken()) {
-    spdlog::warn("session {} ({}): the peer wrote an impossible ring counter; closing", id_, peer_);
-    Close();
+    CloseBrokenLink();
     return any;
   }
+  if (link_->HasIncoming()) PollSoon();
   if (any && link_->TakePeerWaiting()) RingDoorbell();
   return any;
 }
@@ -239,7 +243,14 @@ bool Session::PollLink() {
 void Session::SetPolling(bool polling) {
   if (!link_ || closed_) return;
   if (polling) return link_->Wake();
-  while (!link_->SleepUnlessIncoming() && !closed_) PollLink();
+  if (!link_->SleepUnlessIncoming()) PollSoon();  // bytes came before the mark: read them, then sleep
+}
+
+void Session::PollSoon() {
+  asio::post(socket_.get_executor(), [self = shared_from_this()] {
+    self->PollLink();
+    self->SetPolling(false);
+  });
 }
 
 void Session::WriteToLink() {
@@ -248,11 +259,7 @@ void Session::WriteToLink() {
   while (!queue_.empty()) {
     Outgoing& next = queue_.front();
     const size_t n = link_->Write(next.bytes);
-    if (link_->broken()) {
-      spdlog::warn("session {} ({}): the peer wrote an impossible ring counter; closing", id_, peer_);
-      Close();
-      return;
-    }
+    if (link_->broken()) return CloseBrokenLink();
     wrote |= n > 0;
     queued_bytes_ -= n;
     if (n == next.bytes.size()) {
@@ -272,6 +279,11 @@ void Session::CloseSoon() {
   // as a socket's write completes: after the handler that wrote (the server writes its metrics
   // before the connections it ends close)
   asio::post(socket_.get_executor(), [self = shared_from_this()] { self->Close(); });
+}
+
+void Session::CloseBrokenLink() {
+  spdlog::warn("session {} ({}): the peer wrote an impossible ring counter; closing", id_, peer_);
+  Close();
 }
 
 void Session::RingDoorbell() {

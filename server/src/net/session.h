@@ -125,6 +125,8 @@ class Session : public std::enable_shared_from_this<Session> {
   void Write();
   void WriteToLink();
   void CloseSoon();
+  void PollSoon();
+  void CloseBrokenLink();
   void RingDoorbell();
   bool TakeToken();
 
