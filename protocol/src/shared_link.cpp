@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -217,6 +218,12 @@ bool SharedLink::TakePeerWaiting() {
   if (in().writer_waiting.load(std::memory_order_relaxed) == 0) return false;
   in().writer_waiting.store(0, std::memory_order_relaxed);
   return true;
+}
+
+void SharedLink::RingDoorbell(int socket_fd) {
+  // a full socket buffer holds doorbells the peer has not read yet: one more adds nothing
+  const char bell = '\n';
+  (void)::send(socket_fd, &bell, 1, MSG_DONTWAIT | MSG_NOSIGNAL);
 }
 
 }  // namespace arena::protocol

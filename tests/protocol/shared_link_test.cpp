@@ -19,6 +19,9 @@ constexpr size_t kRing = SharedLink::kRingBytes;
 struct Pair {
   SharedLink server = SharedLink::Create();
   SharedLink client = SharedLink::Attach(::dup(server.fd()));
+  // the region's first page, for writing it as a peer that ignores the rules would
+  uint8_t* header = static_cast<uint8_t*>(::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, server.fd(), 0));
+  ~Pair() { ::munmap(header, 4096); }
 };
 
 std::string Pattern(size_t n, uint32_t seed) {
@@ -99,40 +102,38 @@ size_t CounterHolding(const uint8_t* page, uint64_t value) {
 
 TEST(SharedLink, APeersImpossibleCountersBreakTheLink) {
   Pair p;
-  auto* page = static_cast<uint8_t*>(::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, p.server.fd(), 0));
-  ASSERT_NE(page, MAP_FAILED);
+  ASSERT_NE(p.header, MAP_FAILED);
   // the client's written counter, past what a ring can hold
   ASSERT_EQ(p.client.Write(Pattern(12345, 4)), 12345u);
-  const size_t written = CounterHolding(page, 12345);
+  const size_t written = CounterHolding(p.header, 12345);
   ASSERT_NE(written, SIZE_MAX);
   const uint64_t too_far = 12345 + 2 * kRing;
-  std::memcpy(page + written, &too_far, 8);
+  std::memcpy(p.header + written, &too_far, 8);
   std::string buffer(65536, '\0');
   EXPECT_EQ(p.server.Read(buffer), 0u);
   EXPECT_TRUE(p.server.broken());
   // the client's read counter, past what the server wrote
   Pair q;
-  auto* page2 = static_cast<uint8_t*>(::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, q.server.fd(), 0));
+  ASSERT_NE(q.header, MAP_FAILED);
   ASSERT_EQ(q.server.Write(Pattern(54321, 5)), 54321u);
   std::string some(777, '\0');
   ASSERT_EQ(q.client.Read(some), 777u);
-  const size_t read = CounterHolding(page2, 777);
+  const size_t read = CounterHolding(q.header, 777);
   ASSERT_NE(read, SIZE_MAX);
   const uint64_t ahead = 60000;
-  std::memcpy(page2 + read, &ahead, 8);
+  std::memcpy(q.header + read, &ahead, 8);
   EXPECT_EQ(q.server.Write("more"), 0u);
   EXPECT_TRUE(q.server.broken());
   // and going back
   Pair r;
-  auto* page3 = static_cast<uint8_t*>(::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, r.server.fd(), 0));
+  ASSERT_NE(r.header, MAP_FAILED);
   ASSERT_EQ(r.server.Write(Pattern(54321, 6)), 54321u);
   ASSERT_EQ(r.client.Read(some), 777u);
   EXPECT_EQ(r.server.Write("a"), 1u);  // the server sees 777 read
   const uint64_t back = 5;
-  std::memcpy(page3 + CounterHolding(page3, 777), &back, 8);
+  std::memcpy(r.header + CounterHolding(r.header, 777), &back, 8);
   EXPECT_EQ(r.server.Write("b"), 0u);
   EXPECT_TRUE(r.server.broken());
-  for (auto* pg : {page, page2, page3}) ::munmap(pg, 4096);
 }
 
 TEST(SharedLink, AttachRefusesWhatIsNotALink) {

@@ -187,7 +187,7 @@ std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
       if (link_) link_->Wake();
       return std::nullopt;
     }
-    const ssize_t n = ReceiveFromSocket(buffer, sizeof buffer, 0);
+    const ssize_t n = ReceiveFromSocket(buffer, sizeof buffer);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       ::close(fd_);
@@ -202,7 +202,7 @@ std::optional<protocol::ServerMessage> Client::ReadMessage(double timeout_s) {
 }
 
 // recvmsg, to take a descriptor the server attaches (the shared-memory region with the welcome)
-ssize_t Client::ReceiveFromSocket(char* buffer, size_t size, int flags) {
+ssize_t Client::ReceiveFromSocket(char* buffer, size_t size) {
   iovec iov{buffer, size};
   alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int) * 4)];
   msghdr msg{};
@@ -210,7 +210,7 @@ ssize_t Client::ReceiveFromSocket(char* buffer, size_t size, int flags) {
   msg.msg_iovlen = 1;
   msg.msg_control = control;
   msg.msg_controllen = sizeof control;
-  const ssize_t n = ::recvmsg(fd_, &msg, flags | MSG_CMSG_CLOEXEC);
+  const ssize_t n = ::recvmsg(fd_, &msg, MSG_CMSG_CLOEXEC);
   if (n < 0) return n;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_RIGHTS) continue;
@@ -291,11 +291,7 @@ void Client::WaitForDoorbell() {
   throw ClientError(std::nullopt, "send: the server closed the connection");
 }
 
-void Client::RingDoorbell() {
-  // a full socket buffer holds doorbells the server has not read yet: one more adds nothing
-  const char bell = '\n';
-  (void)::send(fd_, &bell, 1, MSG_DONTWAIT | MSG_NOSIGNAL);
-}
+void Client::RingDoorbell() { protocol::SharedLink::RingDoorbell(fd_); }
 
 std::optional<protocol::ServerMessage> Client::NextMessage(double timeout_s) {
   if (!backlog_.empty()) {

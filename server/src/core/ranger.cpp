@@ -175,10 +175,16 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
   }
 }
 
-void Ranger::Prefetch(const Vec2& p) const {
+bool Ranger::PaddedCell(const Vec2& p, size_t& x, size_t& y) const {
   const Vec2 c = (p - grid_.origin_m) / grid_.resolution_m + Vec2(1, 1);
-  if (c.x() >= 1 && c.y() >= 1 && c.x() < grid_.width + 1 && c.y() < grid_.height + 1)
-    PrefetchCell(size_t(c.x()), size_t(c.y()));
+  if (!(c.x() >= 1 && c.y() >= 1 && c.x() < grid_.width + 1 && c.y() < grid_.height + 1)) return false;
+  x = size_t(c.x());
+  y = size_t(c.y());
+  return true;
+}
+
+void Ranger::Prefetch(const Vec2& p) const {
+  if (size_t x, y; PaddedCell(p, x, y)) PrefetchCell(x, y);
 }
 
 void Ranger::PrefetchCell(size_t x, size_t y) const {
@@ -355,9 +361,9 @@ Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {
 }
 
 double Ranger::WallClearance(const Vec2& p) const {
-  const Vec2 c = (p - grid_.origin_m) / grid_.resolution_m + Vec2(1, 1);
-  if (!(c.x() >= 1 && c.y() >= 1 && c.x() < grid_.width + 1 && c.y() < grid_.height + 1)) return 0.0;
-  return std::max(0, padded_[size_t(c.y()) * stride_ + size_t(c.x())] - 1) * grid_.resolution_m;
+  size_t x, y;
+  if (!PaddedCell(p, x, y)) return 0.0;
+  return std::max(0, padded_[y * stride_ + x] - 1) * grid_.resolution_m;
 }
 
 bool Ranger::WallWithin(const Vec2& p, double distance_m) const {

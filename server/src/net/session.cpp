@@ -286,11 +286,7 @@ void Session::CloseBrokenLink() {
   Close();
 }
 
-void Session::RingDoorbell() {
-  // a full socket buffer holds doorbells the peer has not read yet: one more adds nothing
-  const char bell = '\n';
-  (void)::send(socket_.native_handle(), &bell, 1, MSG_DONTWAIT | MSG_NOSIGNAL);
-}
+void Session::RingDoorbell() { protocol::SharedLink::RingDoorbell(socket_.native_handle()); }
 
 void Session::CloseAfterWrite() {
   close_after_write_ = true;

@@ -58,6 +58,9 @@ class SharedLink {
   /// After Read: whether the peer waits for room (the mark is cleared): ring its doorbell.
   bool TakePeerWaiting();
 
+  /// Sends a doorbell on `socket_fd` without blocking.
+  static void RingDoorbell(int socket_fd);
+
   /// Set when the peer wrote a counter no correct peer can write; the link is then unusable.
   bool broken() const { return broken_; }
 

@@ -114,6 +114,8 @@ class Ranger {
   BucketSpan BucketsWithin(const Vec2& p, double reach) const;
   // the robot bucket (of `count` along an axis) holding a point `offset_m` from the grid's origin
   int BucketIndex(double offset_m, int count) const;
+  // the padded field's cell (x, y) holding p; false outside the grid
+  bool PaddedCell(const Vec2& p, size_t& x, size_t& y) const;
   // starts loading the clearance of padded cell (x, y) and of its block
   void PrefetchCell(size_t x, size_t y) const;
 };

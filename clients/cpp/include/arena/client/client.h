@@ -97,7 +97,7 @@ class Client {
  private:
   using Clock = std::chrono::steady_clock;
   std::optional<protocol::ServerMessage> ReadMessage(double timeout_s);
-  ssize_t ReceiveFromSocket(char* buffer, size_t size, int flags);
+  ssize_t ReceiveFromSocket(char* buffer, size_t size);
   // the shared-memory transport
   void AttachLink();
   bool ReadLink(char* buffer, size_t size);
