@@ -14,6 +14,7 @@ add_library(arena_core
   src/core/map_events.cpp
   src/core/worker_pool.cpp
   src/core/free_motion.cpp
+  src/core/proximity_mask.cpp
   src/core/sensors/registry.cpp
   src/core/sensors/position.cpp
   src/core/sensors/compass.cpp

@@ -40,9 +40,10 @@ TEST(FreeMotion, StepAloneIsBox2DsStepBitForBit) {
       return b;
     };
     b2Body* solved = make(5.0f);
-    b2Body* alone = make(1000.0f);
-    alone->SetEnabled(false);
-    alone->SetTransform(solved->GetPosition(), solved->GetAngle());
+    b2Body* twin = make(1000.0f);
+    twin->SetEnabled(false);
+    twin->SetTransform(solved->GetPosition(), solved->GetAngle());
+    FreeBody alone = Detach(*twin);
     Rng rng(7, 0);
     for (int step = 0; step < 3000; ++step) {
       const int kind = step % 7;
@@ -52,15 +53,23 @@ TEST(FreeMotion, StepAloneIsBox2DsStepBitForBit) {
       solved->SetLinearVelocity(b2Vec2(v * q.c, v * q.s));
       solved->SetAngularVelocity(w);
       physics.Step(dt, 4, 2);
-      StepAlone(*alone, v, w, dt);
-      ASSERT_TRUE(SameBits(alone->GetPosition().x, solved->GetPosition().x)) << step;
-      ASSERT_TRUE(SameBits(alone->GetPosition().y, solved->GetPosition().y)) << step;
-      ASSERT_TRUE(SameBits(alone->GetAngle(), solved->GetAngle())) << step;
-      ASSERT_TRUE(SameBits(alone->GetTransform().q.c, solved->GetTransform().q.c)) << step;
-      ASSERT_TRUE(SameBits(alone->GetTransform().q.s, solved->GetTransform().q.s)) << step;
-      ASSERT_TRUE(SameBits(alone->GetLinearVelocity().x, solved->GetLinearVelocity().x)) << step;
-      ASSERT_TRUE(SameBits(alone->GetLinearVelocity().y, solved->GetLinearVelocity().y)) << step;
-      ASSERT_TRUE(SameBits(alone->GetAngularVelocity(), solved->GetAngularVelocity())) << step;
+      StepAlone(alone, v, w, dt);
+      // the free motion, and every 50 steps the body it is put back into
+      auto same = [&](const FreeBody& moved) {
+        return SameBits(moved.xf.p.x, solved->GetPosition().x) && SameBits(moved.xf.p.y, solved->GetPosition().y) &&
+               SameBits(moved.center.x, solved->GetWorldCenter().x) &&
+               SameBits(moved.center.y, solved->GetWorldCenter().y) && SameBits(moved.angle, solved->GetAngle()) &&
+               SameBits(moved.xf.q.c, solved->GetTransform().q.c) &&
+               SameBits(moved.xf.q.s, solved->GetTransform().q.s) &&
+               SameBits(moved.velocity.x, solved->GetLinearVelocity().x) &&
+               SameBits(moved.velocity.y, solved->GetLinearVelocity().y) &&
+               SameBits(moved.turn, solved->GetAngularVelocity());
+      };
+      ASSERT_TRUE(same(alone)) << step;
+      if (step % 50 == 0) {
+        Reattach(alone, *twin);
+        ASSERT_TRUE(same(Detach(*twin))) << step;
+      }
       ASSERT_GT(std::abs(solved->GetPosition().x), 0.0f);  // (a pose at exactly 0 would hide a signed zero)
     }
   }

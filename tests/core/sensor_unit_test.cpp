@@ -62,6 +62,14 @@ TEST(SensorUnits, TheRatesAreTableOnes) {
   EXPECT_EQ(kSlowSensorPeriod, 2) << "5 Hz at the 10 Hz tick";
 }
 
+// World::Step senses a robot while Box2D steps when no solved robot is within range_m (plus a
+// square's reach) of it: a ranging unit without its range would be sensed too early
+TEST(SensorUnits, EveryRangingUnitHasTheTableOneRange) {
+  for (const SensorUnit* unit : SensorUnits()) EXPECT_EQ(unit->ranges, unit->range_m > 0) << unit->name;
+  EXPECT_EQ(FindSensor("sonar")->range_m, kSonarMax_m);
+  EXPECT_EQ(FindSensor("laser")->range_m, kLaserMax_m);
+}
+
 TEST(SensorSet, IsEmptyUnlessNamedAndTheDefaultLeavesTheLaserOff) {
   const SensorSet none;
   const SensorSet all = SensorSet::Default();

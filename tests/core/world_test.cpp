@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iostream>
 #include <numbers>
 #include <thread>
 
@@ -296,15 +297,20 @@ TEST(World, BoxProfileClockIsNotRead) {
 }
 
 // sensing on several threads reads exactly what one thread reads: same hash, same readings
+// position and compass noise (draws that a reading out of turn would shift) and the laser
+void WithNoiseAndLaser(WorldDef& def) {
+  def.noise.position_variance_m2 = 0.5;
+  def.noise.compass_stddev_rad = 0.1;
+  def.robots.sensors.Set(SensorId::kLaser, true);
+}
+
 TEST(World, SensingThreadsGiveTheSameReadingsAsOne) {
   // the hall with pillars, robots starting all over it
   WorldDef def = testing::Hall(R"(  - {name: goal, min_m: [50, 1], max_m: [59, 29]}
 robots:
   count: 150
 )");
-  def.noise.position_variance_m2 = 0.5;
-  def.noise.compass_stddev_rad = 0.1;
-  def.robots.sensors.Set(SensorId::kLaser, true);
+  WithNoiseAndLaser(def);
   auto run = [&](int threads) {
     def.physics.threads = threads;
     World world(def, 3);
@@ -350,6 +356,79 @@ TEST(World, FreeRobotsAreTheSameOnOneThreadAndTwo) {
   const auto count = std::count(free1.begin(), free1.end(), 1);
   EXPECT_GT(count, 0);
   EXPECT_LT(count, std::ssize(free1)) << "some robots are near walls or each other";
+}
+
+// From 2,048 robots on, with 2 threads, the robots that no solved robot can be seen from are
+// sensed while Box2D steps, and one that a solved robot came into sight of reads again
+TEST(World, SensingBesideBox2DReadsWhatSensingAfterItReads) {
+  WorldDef def = ScaledWorld(testing::Hall("robots:\n  count: 1\n").grid, 2400, 20, 5);
+  WithNoiseAndLaser(def);
+  auto run = [&](int threads) {
+    def.physics.threads = threads;
+    World world(def, 3);
+    std::vector<std::vector<SensorReading>> ticks;
+    BesideBox2D beside;
+    for (int t = 0; t < 40; ++t) {
+      Wander(world, 1, 0.3);
+      beside.sensed += world.beside_box2d().sensed;
+      beside.sensed_again += world.beside_box2d().sensed_again;
+      ticks.emplace_back();
+      for (int i = 0; i < world.robot_count(); ++i) ticks.back().push_back(world.reading(i));
+    }
+    return std::tuple{world.StateHash(), ticks, beside};
+  };
+  const auto [hash1, ticks1, beside1] = run(1);
+  const auto [hash2, ticks2, beside2] = run(2);
+  EXPECT_EQ(beside1.sensed, 0u) << "one thread senses after Box2D";
+  EXPECT_GT(beside2.sensed, 40u * 2400 / 2) << "most robots are sensed beside Box2D";
+  EXPECT_GT(beside2.sensed_again, 0u) << "the world is crowded enough for a solved robot to come into sight";
+  std::cout << "sensed beside Box2D " << beside2.sensed << ", again " << beside2.sensed_again << "\n";
+  EXPECT_EQ(hash2, hash1);
+  for (size_t t = 0; t < ticks1.size(); ++t)
+    for (size_t i = 0; i < ticks1[t].size(); ++i) {
+      const SensorReading &a = ticks1[t][i], &b = ticks2[t][i];
+      ASSERT_EQ(b.sonar_m, a.sonar_m) << "tick " << t << " robot " << i;
+      ASSERT_EQ(b.laser_m, a.laser_m) << "tick " << t << " robot " << i;
+      ASSERT_EQ(b.position_m, a.position_m) << "tick " << t << " robot " << i;
+      ASSERT_EQ(b.heading_rad, a.heading_rad) << "tick " << t << " robot " << i;
+      ASSERT_EQ(b.speed_mps, a.speed_mps) << "tick " << t << " robot " << i;
+    }
+}
+
+// A robot sensed beside Box2D that a solved robot drives into sight of within the tick reads
+// again: robot A, solved beside a wall, drives at B at top speed, from just beyond what B could
+// see before the step (and what the 1 m cells of the mask round up to) to within its front sonar
+TEST(World, ARobotThatASolvedRobotDrivesIntoSightOfReadsAgain) {
+  WorldDef def = testing::Hall("robots:\n  count: 1\n");
+  OccupancyGrid& g = def.grid;
+  g = OccupancyGrid{.width = 300, .height = 300, .resolution_m = 1.0, .origin_m = Vec2::Zero(), .cells = {}};
+  g.cells.assign(size_t(g.width) * g.height, 0);
+  for (int x = 276; x <= 282; ++x) g.cells[151 * g.width + x] = 1;  // the wall along A's path
+  def.robots.poses.clear();
+  for (int a = 0; a < 46; ++a)
+    for (int b = 0; b < 46; ++b) def.robots.poses.emplace_back(3 + 6 * a, 3 + 6 * b, 0);  // free, apart
+  const double seen_m = kSonarMax_m + 0.5 * def.robots.footprint_m * std::numbers::sqrt2 + 0.01;
+  const double xa = 286 - 0.01 - seen_m, xb = 286.001, y = 150.6;
+  def.robots.poses.emplace_back(xa, y, 0.0);               // A: 0.4 m below the wall, so solved
+  def.robots.poses.emplace_back(xb, y, std::numbers::pi);  // B: facing A
+  def.robots.count = int(def.robots.poses.size());
+  const int a = def.robots.count - 2, b = def.robots.count - 1;
+  auto run = [&](int threads) {
+    def.physics.threads = threads;
+    World world(def, 3);
+    world.SetDemand(a, def.robots.max_speed_mps, 0.0);
+    world.Step();
+    EXPECT_FALSE(world.free_robots()[a]);
+    EXPECT_TRUE(world.free_robots()[b]);
+    return std::pair{world.reading(b).sonar_m, world.beside_box2d()};
+  };
+  const auto [sonar1, beside1] = run(1);
+  const auto [sonar2, beside2] = run(2);
+  EXPECT_GE(beside2.sensed, size_t(def.robots.count - 2));
+  EXPECT_GE(beside2.sensed_again, 1u);
+  const int front = kSonarBeams / 2;
+  EXPECT_LT(sonar1[front], kSonarMax_m - 0.01) << "B sees A after the step";
+  EXPECT_EQ(sonar2, sonar1);
 }
 
 TEST(World, AutomaticThreadsLeaveSmallWorldsOnOneThread) {

@@ -1,5 +1,7 @@
 #include "free_motion.h"
 
+#include <math.h>  // sincosf (GNU)
+
 #include <cmath>
 
 namespace arena {
@@ -26,8 +28,23 @@ void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, 
   }
 }
 
-void StepAlone(b2Body& body, float speed_mps, float turn_radps, float dt_s) {
-  const b2Rot& q = body.GetTransform().q;
+FreeBody Detach(const b2Body& body) {
+  return {.xf = body.GetTransform(),
+          .center = body.GetWorldCenter(),
+          .angle = body.GetAngle(),
+          .velocity = body.GetLinearVelocity(),
+          .turn = body.GetAngularVelocity(),
+          .local_center = body.GetLocalCenter()};
+}
+
+void Reattach(const FreeBody& motion, b2Body& body) {
+  body.SetTransform(motion.xf.p, motion.angle);
+  body.SetLinearVelocity(motion.velocity);
+  body.SetAngularVelocity(motion.turn);
+}
+
+void StepAlone(FreeBody& body, float speed_mps, float turn_radps, float dt_s) {
+  const b2Rot& q = body.xf.q;
   // b2Island::Solve adds the (zero) gravity and force terms and scales by the (unit) damping:
   // the sum turns a -0 into +0, which the state hash sees, so it is kept
   b2Vec2 v(speed_mps * q.c + 0.0f, speed_mps * q.s + 0.0f);
@@ -36,13 +53,18 @@ void StepAlone(b2Body& body, float speed_mps, float turn_radps, float dt_s) {
   if (b2Dot(translation, translation) > b2_maxTranslationSquared) v *= b2_maxTranslation / translation.Length();
   const float rotation = dt_s * w;
   if (rotation * rotation > b2_maxRotationSquared) w *= b2_maxRotation / b2Abs(rotation);
-  b2Vec2 c = body.GetWorldCenter();
+  b2Vec2 c = body.center;
   c += dt_s * v;
-  float a = body.GetAngle();
+  float a = body.angle;
   a += dt_s * w;
-  body.SetTransform(c, a);  // b2Body::SynchronizeTransform's rotation: the same b2Rot::Set
-  body.SetLinearVelocity(v);
-  body.SetAngularVelocity(w);
+  // b2Body::SetTransform(c, a): b2Rot::Set, which Box2D's library compiles to one sincosf (so
+  // called by name here, the same at every optimization level), then the sweep from the transform
+  sincosf(a, &body.xf.q.s, &body.xf.q.c);
+  body.xf.p = c;
+  body.center = b2Mul(body.xf, body.local_center);
+  body.angle = a;
+  body.velocity = v;
+  body.turn = w;
 }
 
 }  // namespace arena

@@ -32,10 +32,30 @@ struct FreeMotionBounds {
 void FindFreeRobots(const Ranger& ranger, std::span<const RangeTarget> squares, std::span<const RobotState> robots,
                     const FreeMotionBounds& bounds, std::span<const int> order, std::span<uint8_t> free);
 
+/// A body's motion as Box2D keeps it, held here while the robot is outside Box2D's solve: a free
+/// robot's steps read and write these floats, never its b2Body (at 10,000 robots the bodies and
+/// their fixtures, visited in space order, missed the cache on every step), and the body is
+/// brought up to date when the robot rejoins the solve.
+struct FreeBody {
+  b2Transform xf;                     ///< b2Body::GetTransform
+  b2Vec2 center = b2Vec2_zero;        ///< b2Body::GetWorldCenter
+  float angle = 0.0f;                 ///< b2Body::GetAngle
+  b2Vec2 velocity = b2Vec2_zero;      ///< b2Body::GetLinearVelocity
+  float turn = 0.0f;                  ///< b2Body::GetAngularVelocity
+  b2Vec2 local_center = b2Vec2_zero;  ///< b2Body::GetLocalCenter
+};
+
+/// The body's motion, copied.
+FreeBody Detach(const b2Body& body);
+
+/// Sets the body's motion to `motion` (b2Body::SetTransform and the velocities): the state it
+/// would have had, had it taken the same steps itself.
+void Reattach(const FreeBody& motion, b2Body& body);
+
 /// One Box2D step of `dt_s` for a body Box2D does not solve: its velocity set from its heading
 /// (as World::Step sets a solved body's), then b2Island::Solve's arithmetic for a body alone in
-/// its island, without gravity, forces, damping or sleep. Pose and velocity come out bit for bit
-/// as Box2D's (test: FreeMotion.*).
-void StepAlone(b2Body& body, float speed_mps, float turn_radps, float dt_s);
+/// its island, without gravity, forces, damping or sleep, and b2Body::SetTransform's. Pose and
+/// velocity come out bit for bit as Box2D's (test: FreeMotion.*).
+void StepAlone(FreeBody& body, float speed_mps, float turn_radps, float dt_s);
 
 }  // namespace arena

@@ -24,6 +24,12 @@ namespace {
 
 b2Vec2 ToB2(const Vec2& v) { return b2Vec2(float(v.x()), float(v.y())); }
 
+// part `part` of `parts` contiguous runs of `order`, for one thread each
+std::span<const int> PartOf(std::span<const int> order, int part, size_t parts) {
+  const size_t n = order.size(), begin = n * part / parts, end = n * (part + 1) / parts;
+  return order.subspan(begin, end - begin);
+}
+
 // FNV-1a over raw bytes, for the state hash
 struct Fnv {
   uint64_t h = 1469598103934665603ull;
@@ -181,10 +187,30 @@ void World::BuildPhysics() {
     b2Body* body = physics_->CreateBody(&bd);
     body->CreateFixture(&body_fixture);
     bodies_.push_back(body);
+    free_bodies_.push_back(Detach(*body));
     const b2Rot& q = body->GetTransform().q;
     targets_.push_back({r.position_m, q.c, q.s});
   }
+  in_solve_.assign(robots_.size(), 0);
+  b2BodyDef flag_def;
+  new_contacts_flag_ = physics_->CreateBody(&flag_def);
 }
+
+void World::JoinSolve(int robot) {
+  if (in_solve_[robot]) return;
+  Reattach(free_bodies_[robot], *bodies_[robot]);
+  bodies_[robot]->SetEnabled(true);
+  in_solve_[robot] = 1;
+}
+
+void World::LeaveSolve(int robot) {
+  if (!in_solve_[robot]) return;
+  bodies_[robot]->SetEnabled(false);
+  free_bodies_[robot] = Detach(*bodies_[robot]);
+  in_solve_[robot] = 0;
+}
+
+FreeBody World::MotionOf(int robot) const { return in_solve_[robot] ? Detach(*bodies_[robot]) : free_bodies_[robot]; }
 
 void World::BuildGround() {
   if (ground_) physics_->DestroyBody(ground_);
@@ -230,7 +256,7 @@ void World::ApplyFailures() {
   for (int i : fail_now_) {
     RobotState& r = robots_[i];
     r.failed = true;
-    bodies_[i]->SetEnabled(true);  // an obstacle the others collide with
+    JoinSolve(i);  // an obstacle the others collide with
     r.demand_speed_mps = r.demand_turn_radps = 0.0;
     bodies_[i]->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
     bodies_[i]->SetAngularVelocity(0.0f);
@@ -288,71 +314,187 @@ void World::Step() {
   const auto started = Clock::now();
   const PhysicsDef& p = def_.physics;
   const float dt = float(p.tick_s / substeps_);
+  beside_box2d_ = {};
   FindFree();
+  bool any_free = false;
   for (size_t i = 0; i < robots_.size(); ++i) {
     const bool solved = !(p.free_kinematics && free_[i]);
-    if (bodies_[i]->IsEnabled() != solved) bodies_[i]->SetEnabled(solved);
+    if (solved)
+      JoinSolve(int(i));
+    else
+      LeaveSolve(int(i));
+    any_free = any_free || !solved;
   }
-  // velocity follows the demand at every substep; robots visited in bucket order (each body's
-  // step depends on itself only), so that neighbours' bodies share cached memory
-  const std::span<const int> order = ranger_->TargetsInBucketOrder();
-  for (int s = 0; s < substeps_; ++s) {
-    for (const int i : order) {
-      const RobotState& r = robots_[i];
-      b2Body* body = bodies_[i];
-      const bool stopped = r.broken || r.failed;
-      const float v = stopped ? 0.0f : float(r.demand_speed_mps);
-      const float w = stopped ? 0.0f : float(r.demand_turn_radps);
-      if (!body->IsEnabled()) {
-        StepAlone(*body, v, w, dt);
-        continue;
-      }
-      const b2Rot& q = body->GetTransform().q;  // cos and sin of the body's angle, as Box2D keeps them
-      body->SetLinearVelocity(b2Vec2(v * q.c, v * q.s));
-      body->SetAngularVelocity(w);
-    }
-    physics_->Step(dt, p.velocity_iterations, p.position_iterations);
-  }
-  ranger_has_targets_ = false;
   ++tick_;
-  const auto stepped = Clock::now();
-  // measured motion over the tick: what the wheel encoders report
-  for (size_t i = 0; i < robots_.size(); ++i) {
-    RobotState& r = robots_[i];
-    const b2Body* body = bodies_[i];
-    const Vec2 pos(body->GetPosition().x, body->GetPosition().y);
-    const double angle = body->GetAngle();
-    const Vec2 moved = pos - r.position_m;
-    const double turned = WrapAngle(angle - r.angle_rad);
-    // the robot's square as the sensors see it: Box2D's own rotation, no trigonometry
-    RangeTarget& square = targets_[i];
-    const b2Rot& q = body->GetTransform().q;
-    const Vec2 was(square.cos_a, square.sin_a), now(q.c, q.s);
-    square = {pos, q.c, q.s};
-    // speed along the mean heading of the tick, which the sum of the two headings points
-    // along (a tick never turns half a circle)
-    const Vec2 mean = was + now;
-    const double mean_norm = mean.norm();
-    const Vec2 along = mean_norm > 1e-9 ? Vec2(mean / mean_norm) : Heading(r.angle_rad + 0.5 * turned);
-    r.encoder_speed_mps = moved.dot(along) / p.tick_s;
-    r.encoder_turn_radps = turned / p.tick_s;
-    r.odometer_m += moved.norm();
-    r.position_m = pos;
-    r.angle_rad = WrapAngle(angle);
-    // odometric drift: a random walk whose variance grows with the distance travelled
-    if (def_.noise.drift_m_per_sqrt_m > 0) {
-      const double step = def_.noise.drift_m_per_sqrt_m * std::sqrt(moved.norm());
-      r.drift_m += step * Vec2(noise_rng_[i].Normal(), noise_rng_[i].Normal());
-    }
-    r.stalled = touching_[i] > 0;
-    task_.stalled_robot_ticks += r.stalled;
+  MoveFreeRobots(dt);
+  if (SensesBesideBox2D()) {
+    // the free robots' squares are this tick's, the solved robots' still the last tick's
+    ranger_->SetTargets(targets_);
+    ranger_has_targets_ = true;
+    StepAndSense(dt, any_free);
+    step_times_.physics_s = std::chrono::duration<double>(box2d_done_ - started).count();
+    step_times_.sensors_s = std::chrono::duration<double>(Clock::now() - box2d_done_).count();
+    return;
   }
+  StepSolved(dt, any_free);
+  MeasureSolvedMotion();
+  const auto stepped = Clock::now();
   ApplyFailures();
   ApplyMapEvents();
   UpdateSensors();
   UpdateTask();
   step_times_ = {std::chrono::duration<double>(stepped - started).count(),
                  std::chrono::duration<double>(Clock::now() - stepped).count()};
+}
+
+void World::MoveFreeRobots(float dt) {
+  // robots visited in bucket order, so that neighbours' motion shares cached memory; each
+  // robot's steps and measures depend on itself only, so all its substeps are taken at once and
+  // parts of the order may move on different threads (from as many robots as FindFree splits)
+  const std::span<const int> order = ranger_->TargetsInBucketOrder();
+  const size_t parts = pool_ && order.size() >= kFreeRobotsPerThread * nearby_.size() ? nearby_.size() : 1;
+  std::vector<int64_t> stalled(parts, 0);
+  auto move = [&](int part) {
+    for (const int i : PartOf(order, part, parts)) {
+      if (in_solve_[i]) continue;
+      const RobotState& r = robots_[i];
+      const bool stopped = r.broken || r.failed;
+      const float v = stopped ? 0.0f : float(r.demand_speed_mps);
+      const float w = stopped ? 0.0f : float(r.demand_turn_radps);
+      for (int s = 0; s < substeps_; ++s) StepAlone(free_bodies_[i], v, w, dt);
+      stalled[part] += MeasureMotion(i);
+    }
+  };
+  if (parts > 1)
+    pool_->Run(move);
+  else
+    move(0);
+  for (const int64_t n : stalled) task_.stalled_robot_ticks += n;
+  ranger_has_targets_ = false;
+}
+
+void World::StepSolved(float dt, bool any_free) {
+  const PhysicsDef& p = def_.physics;
+  // velocity follows the demand at every substep
+  for (int s = 0; s < substeps_; ++s) {
+    if (any_free) new_contacts_flag_->SetTransform(b2Vec2_zero, 0.0f);
+    for (size_t i = 0; i < robots_.size(); ++i) {
+      if (!in_solve_[i]) continue;
+      const RobotState& r = robots_[i];
+      const bool stopped = r.broken || r.failed;
+      const float v = stopped ? 0.0f : float(r.demand_speed_mps);
+      const float w = stopped ? 0.0f : float(r.demand_turn_radps);
+      b2Body* body = bodies_[i];
+      const b2Rot& q = body->GetTransform().q;  // cos and sin of the body's angle, as Box2D keeps them
+      body->SetLinearVelocity(b2Vec2(v * q.c, v * q.s));
+      body->SetAngularVelocity(w);
+    }
+    physics_->Step(dt, p.velocity_iterations, p.position_iterations);
+  }
+}
+
+void World::MeasureSolvedMotion() {
+  for (size_t i = 0; i < robots_.size(); ++i)
+    if (in_solve_[i]) task_.stalled_robot_ticks += MeasureMotion(int(i));
+  ranger_has_targets_ = false;
+}
+
+bool World::MeasureMotion(int i) {
+  const PhysicsDef& p = def_.physics;
+  // measured motion over the tick: what the wheel encoders report
+  RobotState& r = robots_[i];
+  const FreeBody body = MotionOf(i);
+  const Vec2 pos(body.xf.p.x, body.xf.p.y);
+  const double angle = body.angle;
+  const Vec2 moved = pos - r.position_m;
+  const double turned = WrapAngle(angle - r.angle_rad);
+  // the robot's square as the sensors see it: Box2D's own rotation, no trigonometry
+  RangeTarget& square = targets_[i];
+  const b2Rot& q = body.xf.q;
+  const Vec2 was(square.cos_a, square.sin_a), now(q.c, q.s);
+  square = {pos, q.c, q.s};
+  // speed along the mean heading of the tick, which the sum of the two headings points
+  // along (a tick never turns half a circle)
+  const Vec2 mean = was + now;
+  const double mean_norm = mean.norm();
+  const Vec2 along = mean_norm > 1e-9 ? Vec2(mean / mean_norm) : Heading(r.angle_rad + 0.5 * turned);
+  r.encoder_speed_mps = moved.dot(along) / p.tick_s;
+  r.encoder_turn_radps = turned / p.tick_s;
+  r.odometer_m += moved.norm();
+  r.position_m = pos;
+  r.angle_rad = WrapAngle(angle);
+  // odometric drift: a random walk whose variance grows with the distance travelled
+  if (def_.noise.drift_m_per_sqrt_m > 0) {
+    const double step = def_.noise.drift_m_per_sqrt_m * std::sqrt(moved.norm());
+    r.drift_m += step * Vec2(noise_rng_[i].Normal(), noise_rng_[i].Normal());
+  }
+  r.stalled = touching_[i] > 0;
+  return r.stalled;
+}
+
+bool World::SensesBesideBox2D() const {
+  // map events may change what every robot senses, after the physics
+  if (!pool_ || robots_.size() < kBesideBox2DRobots || (map_events_ && map_events_->pending() > 0)) return false;
+  return DueRange_m() > 0;
+}
+
+double World::DueRange_m() const {
+  double range = 0;
+  for (const SensorUnit* unit : carried_)
+    if (unit->ranges && tick_ % unit->period_ticks == 0) range = std::max(range, unit->range_m);
+  return range;
+}
+
+void World::StepAndSense(float dt, bool any_free) {
+  // a robot that no solved robot can be seen from, before or after Box2D's step, reads the same
+  // while Box2D steps as after: the sonar and laser see robots within their range plus a square's
+  // reach (and a centimetre for rounding)
+  const double seen_m = DueRange_m() + 0.5 * def_.robots.footprint_m * std::numbers::sqrt2 + 0.01;
+  auto mark_solved = [&] {
+    mask_.Reset(def_.grid.Bounds());
+    for (size_t j = 0; j < robots_.size(); ++j)
+      if (in_solve_[j]) mask_.Mark(targets_[j].center_m, seen_m);
+  };
+  mark_solved();
+  ready_.clear();
+  for (const int i : ranger_->TargetsInBucketOrder())
+    if (!in_solve_[i] && mask_.Clear(robots_[i].position_m)) ready_.push_back(i);
+  ready_noise_.resize(ready_.size());
+  for (size_t k = 0; k < ready_.size(); ++k) ready_noise_[k] = noise_rng_[ready_[k]];
+  StartReadings();
+  // part 0 steps Box2D (and measures the solved robots' motion) while part 1 senses; then both
+  // take the ready robots that are left, a run at a time
+  std::atomic<size_t> next{0};
+  pool_->Run([&](int part) {
+    if (part == 0) {
+      StepSolved(dt, any_free);
+      MeasureSolvedMotion();
+      box2d_done_ = std::chrono::steady_clock::now();
+    }
+    for (size_t begin; (begin = next.fetch_add(kSenseRun)) < ready_.size();)
+      Sense(std::span<const int>(ready_).subspan(begin, std::min(kSenseRun, ready_.size() - begin)), part);
+  });
+  ApplyFailures();
+  // (no map event is pending: SensesBesideBox2D)
+  // where a solved robot came into sight of a ready one, that one reads again, from the same noise
+  mark_solved();
+  sensed_.assign(robots_.size(), 0);
+  for (size_t k = 0; k < ready_.size(); ++k) {
+    const int i = ready_[k];
+    if (mask_.Clear(robots_[i].position_m))
+      sensed_[i] = 1;
+    else
+      noise_rng_[i] = ready_noise_[k];
+  }
+  ranger_->SetTargets(targets_);
+  ranger_has_targets_ = true;
+  visit_order_.clear();
+  for (const int i : ranger_->TargetsInBucketOrder())
+    if (!sensed_[i]) visit_order_.push_back(int(i));
+  beside_box2d_ = {.sensed = ready_.size(), .sensed_again = ready_.size() + visit_order_.size() - robots_.size()};
+  pool_->Run([&](int part) { Sense(PartOf(visit_order_, part, nearby_.size()), part); });
+  FinishReadings();
+  UpdateTask();
 }
 
 void World::FindFree() {
@@ -373,8 +515,7 @@ void World::FindFree() {
   const std::span<const int> order = ranger_->TargetsInBucketOrder();
   const size_t parts = pool_ && order.size() >= kFreeRobotsPerThread * nearby_.size() ? nearby_.size() : 1;
   auto decide = [&](int part) {
-    const size_t n = order.size(), begin = n * part / parts, end = n * (part + 1) / parts;
-    FindFreeRobots(*ranger_, targets_, robots_, bounds, order.subspan(begin, end - begin), free_);
+    FindFreeRobots(*ranger_, targets_, robots_, bounds, PartOf(order, part, parts), free_);
   };
   if (parts > 1)
     pool_->Run(decide);
@@ -383,8 +524,7 @@ void World::FindFree() {
 }
 
 void World::UpdateSensors() {
-  bool ranging = false;
-  for (const SensorUnit* unit : carried_) ranging = ranging || (unit->ranges && tick_ % unit->period_ticks == 0);
+  const bool ranging = DueRange_m() > 0;
   if (ranging && !ranger_has_targets_) {
     ranger_->SetTargets(targets_);
     ranger_has_targets_ = true;
@@ -396,33 +536,41 @@ void World::UpdateSensors() {
     std::ranges::copy(ranger_->TargetsInBucketOrder(), visit_order_.begin());
   else
     for (size_t i = 0; i < robots_.size(); ++i) visit_order_[i] = int(i);
-  for (RobotState& r : robots_) {
-    r.reading.tick = tick_;
-    r.reading.time_s = time_s();
-  }
-  // each thread reads one contiguous run of the visiting order, unit by unit: a robot's
-  // units still read (and draw its noise) in registry order, so any split gives the same readings
-  auto read_part = [&](int part) {
-    const size_t parts = nearby_.size(), n = visit_order_.size();
-    const std::span<const int> order =
-        std::span<const int>(visit_order_).subspan(n * part / parts, n * (part + 1) / parts - n * part / parts);
-    const SensorContext ctx{.def = def_,
-                            .ranger = *ranger_,
-                            .robots = robots_,
-                            .order = order,
-                            .squares = targets_,
-                            .noise = noise_rng_,
-                            .nearby = nearby_[part],
-                            .home_zone = home_,
-                            .goal_zone = goal_,
-                            .position_sigma_m = std::sqrt(def_.noise.position_variance_m2)};
-    for (const SensorUnit* unit : carried_)
-      if (tick_ % unit->period_ticks == 0) unit->update(ctx);
-  };
+  StartReadings();
+  // each thread reads one contiguous run of the visiting order
+  auto read_part = [&](int part) { Sense(PartOf(visit_order_, part, nearby_.size()), part); };
   if (pool_)
     pool_->Run(read_part);
   else
     read_part(0);
+  FinishReadings();
+}
+
+void World::StartReadings() {
+  for (RobotState& r : robots_) {
+    r.reading.tick = tick_;
+    r.reading.time_s = time_s();
+  }
+}
+
+void World::Sense(std::span<const int> order, int part) {
+  // unit by unit: a robot's units still read (and draw its noise) in registry order, so any
+  // split of the robots gives the same readings
+  const SensorContext ctx{.def = def_,
+                          .ranger = *ranger_,
+                          .robots = robots_,
+                          .order = order,
+                          .squares = targets_,
+                          .noise = noise_rng_,
+                          .nearby = nearby_[part],
+                          .home_zone = home_,
+                          .goal_zone = goal_,
+                          .position_sigma_m = std::sqrt(def_.noise.position_variance_m2)};
+  for (const SensorUnit* unit : carried_)
+    if (tick_ % unit->period_ticks == 0) unit->update(ctx);
+}
+
+void World::FinishReadings() {
   for (const SensorUnit* unit : carried_) {
     const bool due = tick_ % unit->period_ticks == 0;
     if (unit->fresh)
@@ -454,14 +602,14 @@ uint64_t World::StateHash() const {
   Fnv f;
   f.Add(tick_);
   for (size_t i = 0; i < robots_.size(); ++i) {
-    const b2Body* b = bodies_[i];
+    const FreeBody b = MotionOf(int(i));
     const RobotState& r = robots_[i];
-    f.Add(b->GetPosition().x);
-    f.Add(b->GetPosition().y);
-    f.Add(b->GetAngle());
-    f.Add(b->GetLinearVelocity().x);
-    f.Add(b->GetLinearVelocity().y);
-    f.Add(b->GetAngularVelocity());
+    f.Add(b.xf.p.x);
+    f.Add(b.xf.p.y);
+    f.Add(b.angle);
+    f.Add(b.velocity.x);
+    f.Add(b.velocity.y);
+    f.Add(b.turn);
     f.Add(r.loaded);
     f.Add(r.deliveries);
     f.Add(r.drift_m.x());

@@ -36,6 +36,7 @@ struct SensorUnit {
   std::string_view name;  ///< the world file's spelling
   int period_ticks = 1;   ///< reads at the ticks divisible by this (1: every tick, 10 Hz)
   bool ranges = false;    ///< casts rays against robots: the ranger needs this tick's squares
+  double range_m = 0.0;   ///< of a ranging unit: robots farther than this (plus a square's reach) are not seen
   /// The reading's "new this tick" flag, or nullptr for a sensor that reads every tick.
   bool SensorReading::*fresh = nullptr;
   /// Reads every robot of ctx.order; robot i's noise, if any, comes from ctx.noise[i] only.

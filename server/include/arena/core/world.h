@@ -2,12 +2,16 @@
 // The simulation: robots as Box2D bodies in a bitmap world, stepped in fixed ticks.
 // One tick, in this order (ARCHITECTURE.md): apply demands, step the physics substeps,
 // update the sensors that are due, update zones and the transport task. The caller then
-// publishes the readings. This is the only code that includes Box2D.
+// publishes the readings. With many robots, those that no robot Box2D solves is in sight of
+// are sensed while Box2D steps (they read the same either way). This is the only code that
+// includes Box2D.
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
 
+#include "arena/core/proximity_mask.h"
 #include "arena/core/ranger.h"
 #include "arena/core/rng.h"
 #include "arena/core/sensors.h"
@@ -20,6 +24,7 @@ class b2ContactListener;
 namespace arena {
 
 struct SensorUnit;
+struct FreeBody;
 class FailureClock;
 class MapEventQueue;
 class WorkerPool;
@@ -57,9 +62,18 @@ struct DisruptionStats {
   int map_events = 0;  ///< map events applied
 };
 
+/// Of the last tick's sensing: robots sensed while Box2D stepped, and of them those that a solved
+/// robot came into sight of, sensed again after it (World::Step).
+struct BesideBox2D {
+  size_t sensed = 0;
+  size_t sensed_again = 0;
+};
+
 /// Wall time of the phases of the last tick, for benchmarks.
 struct StepTimes {
-  double physics_s = 0.0;  ///< demands applied and the Box2D substeps
+  /// demands applied and the Box2D substeps (with sensing beside Box2D, until Box2D is done:
+  /// the sensing beside it is counted here)
+  double physics_s = 0.0;
   double sensors_s = 0.0;  ///< encoders, drift, stall flags, sensor readings, task
 };
 
@@ -96,6 +110,7 @@ class World {
   /// Map events not yet applied (a closing one waits while a robot is in the way).
   size_t pending_map_events() const;
   const StepTimes& step_times() const { return step_times_; }
+  const BesideBox2D& beside_box2d() const { return beside_box2d_; }
   /// free_robots()[i] = 1 where robot i could touch nothing in the last tick, so moved outside
   /// Box2D's solve (with physics.free_kinematics false: would have).
   std::span<const uint8_t> free_robots() const { return free_; }
@@ -112,8 +127,21 @@ class World {
   void ApplyFailures();
   void ApplyMapEvents();
   void PlaceRobots(Rng& rng);
-  void FindFree();  // free_: the robots that can touch nothing in the coming tick
+  void FindFree();             // free_: the robots that can touch nothing in the coming tick
+  void JoinSolve(int robot);   // the robot's body enabled, with its motion of the free steps
+  void LeaveSolve(int robot);  // the robot's body disabled, its motion held in free_bodies_
+  FreeBody MotionOf(int robot) const;
+  void MoveFreeRobots(float dt);               // the free robots' substeps (outside Box2D) and measures
+  void StepSolved(float dt, bool any_free);    // Box2D's substeps for the robots it solves
+  void MeasureSolvedMotion();                  // MeasureMotion for the robots Box2D solves
+  bool MeasureMotion(int robot);               // encoders, drift, stall flag (returned) after the step
+  bool SensesBesideBox2D() const;              // whether this tick senses robots while Box2D steps
+  double DueRange_m() const;                   // the longest range of the ranging units due, 0 if none
+  void StepAndSense(float dt, bool any_free);  // Box2D beside the robots that cannot see a solved one
   void UpdateSensors();
+  void StartReadings();
+  void Sense(std::span<const int> order, int part);  // the due units, for these robots, on thread `part`
+  void FinishReadings();
   void UpdateTask();
 
   WorldDef def_;
@@ -123,6 +151,13 @@ class World {
   std::unique_ptr<b2ContactListener> touch_counter_;
   std::unique_ptr<b2World> physics_;
   std::vector<b2Body*> bodies_;
+  // in_solve_[i]: robot i's body is enabled (Box2D solves it), else its motion is free_bodies_[i]
+  std::vector<uint8_t> in_solve_;
+  std::vector<FreeBody> free_bodies_;
+  // a static body without fixtures, moved once per step with free robots: b2Body::SetTransform
+  // raises Box2D's new-contacts flag (which makes b2World::Step look for contacts before
+  // solving), as the free robots' own bodies did when their steps still moved them
+  b2Body* new_contacts_flag_ = nullptr;
   b2Body* ground_ = nullptr;  // the map's static fixtures, rebuilt when a map event changes it
   std::unique_ptr<Ranger> ranger_;
   std::vector<RobotState> robots_;
@@ -136,6 +171,16 @@ class World {
   std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
   std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
   std::vector<int> visit_order_;
+  // sensing beside Box2D's step (StepAndSense), from this many robots on: below it the second
+  // wake-up of the sensing threads costs more than the overlap gains
+  static constexpr size_t kBesideBox2DRobots = 2048;
+  static constexpr size_t kSenseRun = 32;  // robots a thread takes at a time while Box2D steps
+  ProximityMask mask_;
+  std::vector<int> ready_;        // the robots sensed while Box2D steps
+  std::vector<Rng> ready_noise_;  // their generators before, for a robot that must read again
+  std::vector<uint8_t> sensed_;
+  std::chrono::steady_clock::time_point box2d_done_;
+  BesideBox2D beside_box2d_;
   std::vector<const SensorUnit*> carried_;  // the units of def_.robots.sensors, in registry order
   int home_ = -1, goal_ = -1;
   int64_t tick_ = 0;

@@ -27,6 +27,7 @@ const SensorUnit kLaser{.id = SensorId::kLaser,
                         .name = "laser",
                         .period_ticks = kSlowSensorPeriod,
                         .ranges = true,
+                        .range_m = kLaserMax_m,
                         .fresh = &SensorReading::laser_fresh,
                         .update = EachRobot<Update>,
                         .publish = Publish};

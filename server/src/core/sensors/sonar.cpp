@@ -42,7 +42,11 @@ void Publish(const SensorReading& s, protocol::Sensor& m) { m.sonar_m.emplace(s.
 
 }  // namespace
 
-const SensorUnit kSonar{
-    .id = SensorId::kSonar, .name = "sonar", .ranges = true, .update = UpdateAll, .publish = Publish};
+const SensorUnit kSonar{.id = SensorId::kSonar,
+                        .name = "sonar",
+                        .ranges = true,
+                        .range_m = kSonarMax_m,
+                        .update = UpdateAll,
+                        .publish = Publish};
 
 }  // namespace arena::sensors
