@@ -13,8 +13,10 @@ void ProximityMask::Reset(const Rect& bounds) {
 
 void ProximityMask::Mark(const Vec2& center, double radius_m) {
   // the square round the disc: every point outside its cells is farther than the radius
-  const size_t x0 = Cell(center.x() - radius_m, origin_.x(), width_), x1 = Cell(center.x() + radius_m, origin_.x(), width_);
-  const size_t y0 = Cell(center.y() - radius_m, origin_.y(), height_), y1 = Cell(center.y() + radius_m, origin_.y(), height_);
+  const size_t x0 = Cell(center.x() - radius_m, origin_.x(), width_),
+               x1 = Cell(center.x() + radius_m, origin_.x(), width_);
+  const size_t y0 = Cell(center.y() - radius_m, origin_.y(), height_),
+               y1 = Cell(center.y() + radius_m, origin_.y(), height_);
   for (size_t y = y0; y <= y1; ++y) std::fill(&marked_[y * width_ + x0], &marked_[y * width_ + x1] + 1, uint8_t(1));
 }
 

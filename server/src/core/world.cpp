@@ -475,7 +475,7 @@ void World::StepAndSense(float dt, bool any_free) {
       Sense(std::span<const int>(ready_).subspan(begin, std::min(kSenseRun, ready_.size() - begin)), part);
   });
   ApplyFailures();
-  // (no map event is pending: SensesBesideBox2D)
+  // no map event to apply: this path runs only with none pending (SensesBesideBox2D)
   // where a solved robot came into sight of a ready one, that one reads again, from the same noise
   mark_solved();
   sensed_.assign(robots_.size(), 0);

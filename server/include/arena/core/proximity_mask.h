@@ -20,10 +20,12 @@ class ProximityMask {
   void Mark(const Vec2& center, double radius_m);
 
   /// Whether `p` is farther than the radius from every centre marked since Reset.
-  bool Clear(const Vec2& p) const { return !marked_[Cell(p.y(), origin_.y(), height_) * width_ + Cell(p.x(), origin_.x(), width_)]; }
+  bool Clear(const Vec2& p) const {
+    return !marked_[Cell(p.y(), origin_.y(), height_) * width_ + Cell(p.x(), origin_.x(), width_)];
+  }
 
  private:
-  // 1 m: a solved robot's sonar neighbourhood (5.3 m) marks about 1.5 times its area
+  // 1 m: a solved robot's sonar neighbourhood (5.4 m) marks about 1.5 times its area
   static constexpr double kCell_m = 1.0;
   // the clamp is monotone, so a point between two others falls in a cell between theirs
   static size_t Cell(double v, double origin, int count) {
