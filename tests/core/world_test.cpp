@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <iostream>
 #include <numbers>
 #include <thread>
 
@@ -382,7 +381,6 @@ TEST(World, SensingBesideBox2DReadsWhatSensingAfterItReads) {
   EXPECT_EQ(beside1.sensed, 0u) << "one thread senses after Box2D";
   EXPECT_GT(beside2.sensed, 40u * 2400 / 2) << "most robots are sensed beside Box2D";
   EXPECT_GT(beside2.sensed_again, 0u) << "the world is crowded enough for a solved robot to come into sight";
-  std::cout << "sensed beside Box2D " << beside2.sensed << ", again " << beside2.sensed_again << "\n";
   EXPECT_EQ(hash2, hash1);
   for (size_t t = 0; t < ticks1.size(); ++t)
     for (size_t i = 0; i < ticks1[t].size(); ++i) {

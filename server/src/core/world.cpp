@@ -434,7 +434,7 @@ bool World::MeasureMotion(int i) {
 
 bool World::SensesBesideBox2D() const {
   // map events may change what every robot senses, after the physics
-  if (!pool_ || robots_.size() < kBesideBox2DRobots || (map_events_ && map_events_->pending() > 0)) return false;
+  if (!pool_ || robots_.size() < kBesideBox2DRobots || pending_map_events() > 0) return false;
   return DueRange_m() > 0;
 }
 
