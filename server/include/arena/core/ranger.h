@@ -75,13 +75,26 @@ class Ranger {
   };
   size_t stride_;  // padded row length
   // clearance in cells (0 = occupied), one-cell ring of zeros; on huge pages where the OS
-  // offers them (rays read it all over a large map: with 4 KiB pages most reads miss the TLB)
+  // offers them (rays read it all over a large map: with 4 KiB pages most reads miss the TLB).
+  // Stored in kTile x kTile tiles of one cache line each, tiles_x_ to a row of tiles: a ray's
+  // steps near a wall stay within a line or two, where row by row each step up or down is a
+  // new line
+  static constexpr size_t kTile = 8;
+  size_t tiles_x_;
   std::unique_ptr<uint8_t[], FreeDeleter> padded_;
+  size_t FieldIndex(size_t x, size_t y) const {
+    return ((y / kTile) * tiles_x_ + x / kTile) * (kTile * kTile) + (y % kTile) * kTile + x % kTile;
+  }
   // the least clearance of each kBlock x kBlock block of the padded field: a sixteenth the
   // size of the field (a few hundred KiB on a 1,000-robot map), so open-space jumps hit cache
-  static constexpr int kBlock = 4;
-  size_t coarse_stride_ = 0;
+  // (in tiles of kTile x kTile blocks, as the field)
+  static constexpr size_t kBlock = 4;
+  size_t coarse_tiles_x_ = 0;
   std::vector<uint8_t> coarse_;
+  size_t BlockIndex(size_t x, size_t y) const {
+    const size_t bx = x / kBlock, by = y / kBlock;
+    return ((by / kTile) * coarse_tiles_x_ + bx / kTile) * (kTile * kTile) + (by % kTile) * kTile + bx % kTile;
+  }
   double half_side_m_;
   // occupied cells with a free 4-neighbour (and the ring just outside the grid): the only
   // cells a ray from free space can enter first; bucketed by edge_bucket_m_ squares
