@@ -123,7 +123,10 @@ TEST(Ranger, WallClearanceWallsAndTargetsWithin) {
           nearest = std::min(nearest, (p.cwiseMax(lo).cwiseMin(hi) - p).norm());
         }
     ASSERT_LE(ranger.WallClearance(p), nearest + 1e-12) << p.transpose();
-    ASSERT_GE(ranger.WallClearance(p), nearest - 2 * 0.1 * std::sqrt(2.0)) << "within two cells' diagonals";
+    // the field holds 4 bits a cell: up to 14 cells exact to within two cells' diagonals, beyond
+    // that at least 14 cells
+    ASSERT_GE(ranger.WallClearance(p), std::min(nearest - 2 * 0.1 * std::sqrt(2.0), 1.4))
+        << "within two cells' diagonals";
     // the exact test, at distances on both sides of the nearest wall (not at ties)
     for (const double d : {0.05, 0.2, 0.35, 0.5, 1.0, 2.5}) {
       if (std::abs(d - nearest) < 1e-6) continue;

@@ -53,26 +53,28 @@ void Ranger::FreeDeleter::operator()(uint8_t* p) const { std::free(p); }
 Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
     : grid_(grid),
       stride_(size_t(grid.width) + 2),
-      tiles_x_((stride_ + kTile - 1) / kTile),
+      tiles_x_((stride_ + kTileWidth - 1) / kTileWidth),
       half_side_m_(robot_half_side_m) {
-  // 0 for occupied cells, clearance + 1 for free ones, with a ring of zeros (the occupied
-  // outside) round the grid
+  // of padded cell (x, y): 0 for occupied cells and the ring round the grid (the occupied
+  // outside), clearance + 1 for free ones
   const std::vector<uint8_t> clearance = ClearanceField(grid);
-  const size_t tiles_y = (size_t(grid.height) + 2 + kTile - 1) / kTile;
-  padded_.reset(AllocateField(tiles_x_ * tiles_y * kTile * kTile));
-  for (int y = 0; y < grid.height; ++y)
-    for (int x = 0; x < grid.width; ++x)
-      if (!grid.Occupied(x, y))
-        padded_[FieldIndex(size_t(x) + 1, size_t(y) + 1)] =
-            uint8_t(std::min(255, clearance[size_t(y) * grid.width + x] + 1));
+  auto padded = [&](size_t x, size_t y) {
+    if (x == 0 || y == 0 || x > size_t(grid.width) || y > size_t(grid.height) || grid.Occupied(int(x) - 1, int(y) - 1))
+      return 0;
+    return std::min(255, clearance[(y - 1) * grid.width + x - 1] + 1);
+  };
+  const size_t tiles_y = (size_t(grid.height) + 2 + kTileHeight - 1) / kTileHeight;
+  padded_.reset(AllocateField(tiles_x_ * tiles_y * kTileWidth * kTileHeight / 2));
   // the block level: each block's least clearance (0 where it holds an occupied cell)
   coarse_tiles_x_ = ((stride_ + kBlock - 1) / kBlock + kTile - 1) / kTile;
   const size_t coarse_tiles_y = ((size_t(grid.height) + 2 + kBlock - 1) / kBlock + kTile - 1) / kTile;
   coarse_.assign(coarse_tiles_x_ * coarse_tiles_y * kTile * kTile, 255);
   for (size_t y = 0; y < size_t(grid.height) + 2; ++y)
     for (size_t x = 0; x < stride_; ++x) {
+      const int v = padded(x, y);
+      padded_[FieldByte(x, y)] |= uint8_t(std::min(v, kFieldMax) << FieldShift(x));
       uint8_t& block = coarse_[BlockIndex(x, y)];
-      block = std::min<uint8_t>(block, std::max(1, int(padded_[FieldIndex(x, y)])) - 1);
+      block = std::min<uint8_t>(block, std::max(1, v) - 1);
     }
   // boundary cells, counting-sorted into buckets (the ring outside the grid included)
   ebw_ = std::max(1, int(std::ceil(grid.width_m() / edge_bucket_m_)) + 2);
@@ -120,14 +122,14 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
   const Vec2 start = (origin - grid_.origin_m) / res + Vec2(1, 1);
   const double tmax = max_m / res;
   if (!(start.x() >= 1 && start.y() >= 1 && start.x() < grid_.width + 1 && start.y() < grid_.height + 1) ||
-      padded_[FieldIndex(size_t(start.x()), size_t(start.y()))] == 0) {
+      Field(size_t(start.x()), size_t(start.y())) == 0) {
     std::fill(out.begin(), out.end(), 0.0);
     return;
   }
   // the first jump is the same for every beam: the origin's clearance
   const size_t ox = size_t(start.x()), oy = size_t(start.y());
   const int origin_block = coarse_[BlockIndex(ox, oy)];
-  const int origin_jump = origin_block >= kMinJump ? origin_block : padded_[FieldIndex(ox, oy)] - 1;
+  const int origin_jump = origin_block >= kMinJump ? origin_block : Field(ox, oy) - 1;
   const double t0 = origin_jump >= kMinJump ? std::min(origin_jump - 1e-9, tmax) : 0.0;
   // every beam's first read after the common jump, requested at once: the reads of one beam
   // depend on each other, but those of different beams can be in flight together
@@ -147,7 +149,7 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
       // every point of a block (or cell) is at least its clearance from any obstacle: jump
       // that far; the block level first, as it is small enough to stay in cache
       const int block = coarse_[BlockIndex(cx, cy)];
-      const int jump = block >= kMinJump ? block : padded_[FieldIndex(cx, cy)] - 1;
+      const int jump = block >= kMinJump ? block : Field(cx, cy) - 1;
       if (jump >= kMinJump) {
         t += jump - 1e-9;
         if (t >= tmax) break;
@@ -167,7 +169,7 @@ void Ranger::CastGrid(const Vec2& origin, std::span<const Vec2> dirs, double max
         ty += along_x ? 0.0 : dty;
         cx += along_x ? sx : 0;
         cy += along_x ? 0 : sy;
-        v = padded_[FieldIndex(cx, cy)];
+        v = uint8_t(Field(cx, cy));
       } while (t < tmax && v != 0 && v < kJumpFrom);
       if (t >= tmax) break;
       if (v == 0) {
@@ -192,7 +194,7 @@ void Ranger::Prefetch(const Vec2& p) const {
 
 void Ranger::PrefetchCell(size_t x, size_t y) const {
   __builtin_prefetch(&coarse_[BlockIndex(x, y)]);
-  __builtin_prefetch(&padded_[FieldIndex(x, y)]);
+  __builtin_prefetch(&padded_[FieldByte(x, y)]);
 }
 
 void Ranger::CastFan(const Vec2& origin, double heading_rad, double first_rad, double step_rad, int count, double max_m,
@@ -366,7 +368,10 @@ Ranger::BucketSpan Ranger::BucketsWithin(const Vec2& p, double reach) const {
 double Ranger::WallClearance(const Vec2& p) const {
   size_t x, y;
   if (!PaddedCell(p, x, y)) return 0.0;
-  return std::max(0, padded_[FieldIndex(x, y)] - 1) * grid_.resolution_m;
+  const int v = Field(x, y);
+  // a capped cell is at least kFieldMax - 1 cells clear, and at least its block's clearance
+  return (v < kFieldMax ? std::max(0, v - 1) : std::max(kFieldMax - 1, int(coarse_[BlockIndex(x, y)]))) *
+         grid_.resolution_m;
 }
 
 bool Ranger::WallWithin(const Vec2& p, double distance_m) const {
@@ -384,7 +389,7 @@ bool Ranger::WallWithin(const Vec2& p, double distance_m) const {
     const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy));
     const int x0 = std::max(-1, int(std::floor(c.x() - half))), x1 = std::min(grid_.width, int(c.x() + half));
     for (int x = x0; x <= x1; ++x)
-      if (padded_[FieldIndex(size_t(x + 1), size_t(y + 1))] == 0) return true;
+      if (Field(size_t(x + 1), size_t(y + 1)) == 0) return true;
   }
   return false;
 }

@@ -46,6 +46,8 @@ class Ranger {
 
   /// A lower bound on the distance from `p` to the nearest occupied cell or the outside of the
   /// grid, metres (0 in an occupied cell): every point of p's cell is at least that far from both.
+  /// Within two cells' diagonals of the distance up to 14 cells (1.4 m on 0.1 m cells); beyond,
+  /// at least 14 cells and the least clearance of p's 4 x 4 block.
   double WallClearance(const Vec2& p) const;
 
   /// Whether an occupied cell or the outside of the grid lies within `distance_m` of `p` (exact:
@@ -74,21 +76,27 @@ class Ranger {
     void operator()(uint8_t* p) const;
   };
   size_t stride_;  // padded row length
-  // clearance in cells (0 = occupied), one-cell ring of zeros; on huge pages where the OS
-  // offers them (rays read it all over a large map: with 4 KiB pages most reads miss the TLB).
-  // Stored in kTile x kTile tiles of one cache line each, tiles_x_ to a row of tiles: a ray's
-  // steps near a wall stay within a line or two, where row by row each step up or down is a
-  // new line
-  static constexpr size_t kTile = 8;
+  // clearance + 1 in cells (0 = occupied), one-cell ring of zeros, 4 bits a cell (half the
+  // bytes to miss the cache), capped at kFieldMax: a cast reads a cell's clearance only in a
+  // 4 x 4 block of least clearance below 4, where no cell's exceeds 3 + 5 (cells 3 sqrt 2 apart
+  // differ by at most that), and elsewhere tells only 0 and below 5 from more. On huge pages where the OS offers them
+  // (rays read it all over a large map: with 4 KiB pages most reads miss the TLB). Stored in tiles of kTileWidth x
+  // kTileHeight cells, one cache line each, tiles_x_ to a row of tiles: a ray's steps near a wall stay within a line or
+  // two, where row by row each step up or down is a new line
+  static constexpr int kFieldMax = 15;
+  static constexpr size_t kTileWidth = 16, kTileHeight = 8;
   size_t tiles_x_;
   std::unique_ptr<uint8_t[], FreeDeleter> padded_;
-  size_t FieldIndex(size_t x, size_t y) const {
-    return ((y / kTile) * tiles_x_ + x / kTile) * (kTile * kTile) + (y % kTile) * kTile + x % kTile;
+  size_t FieldByte(size_t x, size_t y) const {
+    return ((y / kTileHeight) * tiles_x_ + x / kTileWidth) * (kTileWidth * kTileHeight / 2) +
+           (y % kTileHeight) * (kTileWidth / 2) + (x % kTileWidth) / 2;
   }
-  // the least clearance of each kBlock x kBlock block of the padded field: a sixteenth the
-  // size of the field (a few hundred KiB on a 1,000-robot map), so open-space jumps hit cache
-  // (in tiles of kTile x kTile blocks, as the field)
-  static constexpr size_t kBlock = 4;
+  static int FieldShift(size_t x) { return int(x & 1) * 4; }
+  int Field(size_t x, size_t y) const { return (padded_[FieldByte(x, y)] >> FieldShift(x)) & 15; }
+  // the least clearance of each kBlock x kBlock block of the padded field, a byte each: an
+  // eighth the size of the field (about 350 KiB on a 1,000-robot map), so open-space jumps hit cache
+  // (in tiles of kTile x kTile blocks, one cache line each)
+  static constexpr size_t kBlock = 4, kTile = 8;
   size_t coarse_tiles_x_ = 0;
   std::vector<uint8_t> coarse_;
   size_t BlockIndex(size_t x, size_t y) const {
