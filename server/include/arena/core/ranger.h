@@ -77,12 +77,13 @@ class Ranger {
   };
   size_t stride_;  // padded row length
   // clearance + 1 in cells (0 = occupied), one-cell ring of zeros, 4 bits a cell (half the
-  // bytes to miss the cache), capped at kFieldMax: a cast reads a cell's clearance only in a
-  // 4 x 4 block of least clearance below 4, where no cell's exceeds 3 + 5 (cells 3 sqrt 2 apart
-  // differ by at most that), and elsewhere tells only 0 and below 5 from more. On huge pages where the OS offers them
-  // (rays read it all over a large map: with 4 KiB pages most reads miss the TLB). Stored in tiles of kTileWidth x
-  // kTileHeight cells, one cache line each, tiles_x_ to a row of tiles: a ray's steps near a wall stay within a line or
-  // two, where row by row each step up or down is a new line
+  // bytes to miss the cache), capped at kFieldMax. Exact where it is read as a jump: a cast
+  // does so only in a 4 x 4 block of least clearance below 4, where no cell's exceeds 3 + 5
+  // (cells 3 sqrt 2 apart); elsewhere it only tells 0 and below 5 from more. On huge pages
+  // where the OS offers them (rays read it all over a large map: with 4 KiB pages most reads
+  // miss the TLB). In tiles of kTileWidth x kTileHeight cells, one cache line each, tiles_x_ to
+  // a row of tiles: a ray's steps near a wall stay within a line or two, where row by row each
+  // step up or down is a new line
   static constexpr int kFieldMax = 15;
   static constexpr size_t kTileWidth = 16, kTileHeight = 8;
   size_t tiles_x_;
