@@ -352,9 +352,10 @@ void World::MoveFreeRobots(float dt) {
   // robot's steps and measures depend on itself only, so all its substeps are taken at once and
   // parts of the order may move on different threads (from as many robots as FindFree splits)
   const std::span<const int> order = ranger_->TargetsInBucketOrder();
-  const size_t parts = pool_ && order.size() >= kFreeRobotsPerThread * nearby_.size() ? nearby_.size() : 1;
+  const size_t parts = FreeRobotParts(order.size());
   std::vector<int64_t> stalled(parts, 0);
   auto move = [&](int part) {
+    int64_t n = 0;  // counted here, written once: the threads' counts share a cache line
     for (const int i : PartOf(order, part, parts)) {
       if (in_solve_[i]) continue;
       const RobotState& r = robots_[i];
@@ -362,8 +363,9 @@ void World::MoveFreeRobots(float dt) {
       const float v = stopped ? 0.0f : float(r.demand_speed_mps);
       const float w = stopped ? 0.0f : float(r.demand_turn_radps);
       for (int s = 0; s < substeps_; ++s) StepAlone(free_bodies_[i], v, w, dt);
-      stalled[part] += MeasureMotion(i);
+      n += MeasureMotion(i);
     }
+    stalled[part] = n;
   };
   if (parts > 1)
     pool_->Run(move);
@@ -490,11 +492,15 @@ void World::StepAndSense(float dt, bool any_free) {
   ranger_has_targets_ = true;
   visit_order_.clear();
   for (const int i : ranger_->TargetsInBucketOrder())
-    if (!sensed_[i]) visit_order_.push_back(int(i));
+    if (!sensed_[i]) visit_order_.push_back(i);
   beside_box2d_ = {.sensed = ready_.size(), .sensed_again = ready_.size() + visit_order_.size() - robots_.size()};
   pool_->Run([&](int part) { Sense(PartOf(visit_order_, part, nearby_.size()), part); });
   FinishReadings();
   UpdateTask();
+}
+
+size_t World::FreeRobotParts(size_t robots) const {
+  return pool_ && robots >= kFreeRobotsPerThread * nearby_.size() ? nearby_.size() : 1;
 }
 
 void World::FindFree() {
@@ -513,7 +519,7 @@ void World::FindFree() {
   // in the ranger's bucket order, so that neighbours read the same part of the clearance field;
   // on the sensing threads when each has enough robots to repay its wake-up
   const std::span<const int> order = ranger_->TargetsInBucketOrder();
-  const size_t parts = pool_ && order.size() >= kFreeRobotsPerThread * nearby_.size() ? nearby_.size() : 1;
+  const size_t parts = FreeRobotParts(order.size());
   auto decide = [&](int part) {
     FindFreeRobots(*ranger_, targets_, robots_, bounds, PartOf(order, part, parts), free_);
   };

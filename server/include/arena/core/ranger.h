@@ -88,10 +88,12 @@ class Ranger {
   static constexpr size_t kTileWidth = 16, kTileHeight = 8;
   size_t tiles_x_;
   std::unique_ptr<uint8_t[], FreeDeleter> padded_;
-  size_t FieldByte(size_t x, size_t y) const {
-    return ((y / kTileHeight) * tiles_x_ + x / kTileWidth) * (kTileWidth * kTileHeight / 2) +
-           (y % kTileHeight) * (kTileWidth / 2) + (x % kTileWidth) / 2;
+  // entry (x, y)'s place in tiles of W x H entries, tiles_x to a row of tiles
+  template <size_t W, size_t H>
+  static size_t TiledIndex(size_t x, size_t y, size_t tiles_x) {
+    return ((y / H) * tiles_x + x / W) * (W * H) + (y % H) * W + x % W;
   }
+  size_t FieldByte(size_t x, size_t y) const { return TiledIndex<kTileWidth, kTileHeight>(x, y, tiles_x_) / 2; }
   static int FieldShift(size_t x) { return int(x & 1) * 4; }
   int Field(size_t x, size_t y) const { return (padded_[FieldByte(x, y)] >> FieldShift(x)) & 15; }
   // the least clearance of each kBlock x kBlock block of the padded field, a byte each: an
@@ -101,8 +103,7 @@ class Ranger {
   size_t coarse_tiles_x_ = 0;
   std::vector<uint8_t> coarse_;
   size_t BlockIndex(size_t x, size_t y) const {
-    const size_t bx = x / kBlock, by = y / kBlock;
-    return ((by / kTile) * coarse_tiles_x_ + bx / kTile) * (kTile * kTile) + (by % kTile) * kTile + bx % kTile;
+    return TiledIndex<kTile, kTile>(x / kBlock, y / kBlock, coarse_tiles_x_);
   }
   double half_side_m_;
   // occupied cells with a free 4-neighbour (and the ring just outside the grid): the only

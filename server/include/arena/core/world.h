@@ -127,9 +127,10 @@ class World {
   void ApplyFailures();
   void ApplyMapEvents();
   void PlaceRobots(Rng& rng);
-  void FindFree();             // free_: the robots that can touch nothing in the coming tick
-  void JoinSolve(int robot);   // the robot's body enabled, with its motion of the free steps
-  void LeaveSolve(int robot);  // the robot's body disabled, its motion held in free_bodies_
+  void FindFree();                             // free_: the robots that can touch nothing in the coming tick
+  size_t FreeRobotParts(size_t robots) const;  // threads for deciding and moving free robots
+  void JoinSolve(int robot);                   // the robot's body enabled, with its motion of the free steps
+  void LeaveSolve(int robot);                  // the robot's body disabled, its motion held in free_bodies_
   FreeBody MotionOf(int robot) const;
   void MoveFreeRobots(float dt);               // the free robots' substeps (outside Box2D) and measures
   void StepSolved(float dt, bool any_free);    // Box2D's substeps for the robots it solves
