@@ -295,7 +295,6 @@ TEST(World, BoxProfileClockIsNotRead) {
   EXPECT_EQ(physics.GetProfile().collide, 0.0f);
 }
 
-// sensing on several threads reads exactly what one thread reads: same hash, same readings
 // position and compass noise (draws that a reading out of turn would shift) and the laser
 void WithNoiseAndLaser(WorldDef& def) {
   def.noise.position_variance_m2 = 0.5;
@@ -303,6 +302,7 @@ void WithNoiseAndLaser(WorldDef& def) {
   def.robots.sensors.Set(SensorId::kLaser, true);
 }
 
+// sensing on several threads reads exactly what one thread reads: same hash, same readings
 TEST(World, SensingThreadsGiveTheSameReadingsAsOne) {
   // the hall with pillars, robots starting all over it
   WorldDef def = testing::Hall(R"(  - {name: goal, min_m: [50, 1], max_m: [59, 29]}
