@@ -68,7 +68,9 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
   // the block level: each block's least clearance (0 where it holds an occupied cell)
   coarse_tiles_x_ = ((stride_ + kBlock - 1) / kBlock + kTile - 1) / kTile;
   const size_t coarse_tiles_y = ((size_t(grid.height) + 2 + kBlock - 1) / kBlock + kTile - 1) / kTile;
-  coarse_.assign(coarse_tiles_x_ * coarse_tiles_y * kTile * kTile, 255);
+  const size_t coarse_bytes = coarse_tiles_x_ * coarse_tiles_y * kTile * kTile;
+  coarse_.reset(AllocateField(coarse_bytes));
+  std::memset(coarse_.get(), 255, coarse_bytes);
   for (size_t y = 0; y < size_t(grid.height) + 2; ++y)
     for (size_t x = 0; x < stride_; ++x) {
       const int v = padded(x, y);

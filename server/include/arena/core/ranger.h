@@ -98,10 +98,11 @@ class Ranger {
   int Field(size_t x, size_t y) const { return (padded_[FieldByte(x, y)] >> FieldShift(x)) & 15; }
   // the least clearance of each kBlock x kBlock block of the padded field, a byte each: an
   // eighth the size of the field (about 350 KiB on a 1,000-robot map), so open-space jumps hit cache
-  // (in tiles of kTile x kTile blocks, one cache line each)
+  // (in tiles of kTile x kTile blocks, one cache line each; allocated like the field, so that a
+  // tile starts a line)
   static constexpr size_t kBlock = 4, kTile = 8;
   size_t coarse_tiles_x_ = 0;
-  std::vector<uint8_t> coarse_;
+  std::unique_ptr<uint8_t[], FreeDeleter> coarse_;
   size_t BlockIndex(size_t x, size_t y) const {
     return TiledIndex<kTile, kTile>(x / kBlock, y / kBlock, coarse_tiles_x_);
   }
