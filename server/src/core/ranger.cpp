@@ -33,8 +33,9 @@ double FastAtan2(double y, double x) {
 constexpr int kMinJump = 4;
 constexpr uint8_t kJumpFrom = kMinJump + 1;
 
-// zeroed memory, aligned to 2 MiB and advised onto transparent huge pages when large
-uint8_t* AllocateField(size_t bytes) {
+// memory filled with `fill`, aligned to a cache line (to 2 MiB and advised onto transparent huge
+// pages when large)
+uint8_t* AllocateTiles(size_t bytes, uint8_t fill) {
   constexpr size_t kHuge = size_t(2) << 20;
   const bool huge = bytes >= kHuge;
   const size_t rounded = huge ? (bytes + kHuge - 1) / kHuge * kHuge : bytes;
@@ -43,7 +44,7 @@ uint8_t* AllocateField(size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   if (huge) madvise(p, rounded, MADV_HUGEPAGE);  // only advice: failure just means small pages
 #endif
-  std::memset(p, 0, bytes);
+  std::memset(p, fill, bytes);
   return p;
 }
 }  // namespace
@@ -64,13 +65,11 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
     return std::min(255, clearance[(y - 1) * grid.width + x - 1] + 1);
   };
   const size_t tiles_y = (size_t(grid.height) + 2 + kTileHeight - 1) / kTileHeight;
-  padded_.reset(AllocateField(tiles_x_ * tiles_y * kTileWidth * kTileHeight / 2));
+  padded_.reset(AllocateTiles(tiles_x_ * tiles_y * kTileWidth * kTileHeight / 2, 0));
   // the block level: each block's least clearance (0 where it holds an occupied cell)
   coarse_tiles_x_ = ((stride_ + kBlock - 1) / kBlock + kTile - 1) / kTile;
   const size_t coarse_tiles_y = ((size_t(grid.height) + 2 + kBlock - 1) / kBlock + kTile - 1) / kTile;
-  const size_t coarse_bytes = coarse_tiles_x_ * coarse_tiles_y * kTile * kTile;
-  coarse_.reset(AllocateField(coarse_bytes));
-  std::memset(coarse_.get(), 255, coarse_bytes);
+  coarse_.reset(AllocateTiles(coarse_tiles_x_ * coarse_tiles_y * kTile * kTile, 255));
   for (size_t y = 0; y < size_t(grid.height) + 2; ++y)
     for (size_t x = 0; x < stride_; ++x) {
       const int v = padded(x, y);
