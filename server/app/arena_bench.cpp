@@ -1,6 +1,7 @@
 // arena-bench: speed of the core alone (no sockets), measured by Google Benchmark, printed as CSV rows
-//   scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick,free_fraction
-// on worlds like the easy map scaled to keep the density of 20 robots in 33.33 m square.
+//   scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick,free_fraction,map_robots
+// on worlds like the easy map scaled to keep the density of 20 robots in 33.33 m square (with
+// --map-robots M, the map of M robots for every count: robot count and map size apart).
 // Scenario "paper": the sensors the paper's controllers use (pose, compass, speeds, sonar,
 // regions, landmarks); "table1": all of Table 1 including the 361-beam laser; "physics": no
 // sensors (Box2D alone, with robots that, sensing nothing, barely move). physics_ms_per_tick and
@@ -24,7 +25,7 @@
 namespace {
 
 // one benchmark case: the robots wander for as many ticks as Google Benchmark asks
-void Tick(benchmark::State& state, const arena::WorldDef& def) {
+void Tick(benchmark::State& state, const arena::WorldDef& def, int map_robots) {
   arena::World world(def, 42);
   arena::Rng rng(5, 5);
   auto drive = [&] {
@@ -53,6 +54,7 @@ void Tick(benchmark::State& state, const arena::WorldDef& def) {
   state.counters["physics_ms_per_tick"] = C(1e3 * physics_s, C::kAvgIterations);
   state.counters["sensors_ms_per_tick"] = C(1e3 * sensors_s, C::kAvgIterations);
   state.counters["free_fraction"] = C(free / robots, C::kAvgIterations);
+  state.counters["map_robots"] = map_robots;
 }
 
 // prints each case as one CSV row of the columns bench/run and bench/ab read
@@ -60,7 +62,7 @@ class CsvRows : public benchmark::BenchmarkReporter {
  public:
   bool ReportContext(const Context&) override {
     std::cout << "scenario,robots,substeps,ticks_per_s,real_time_factor,physics_ms_per_tick,sensors_ms_per_tick,"
-                 "free_fraction\n";
+                 "free_fraction,map_robots\n";
     return true;
   }
   void ReportRuns(const std::vector<Run>& runs) override {
@@ -74,7 +76,7 @@ class CsvRows : public benchmark::BenchmarkReporter {
       std::cout << name.substr(0, name.find('/')) << "," << c.at("robots").value << "," << c.at("substeps").value << ","
                 << c.at("ticks_per_s").value << "," << c.at("real_time_factor").value << ","
                 << c.at("physics_ms_per_tick").value << "," << c.at("sensors_ms_per_tick").value << ","
-                << c.at("free_fraction").value << std::endl;
+                << c.at("free_fraction").value << "," << c.at("map_robots").value << std::endl;
     }
   }
 };
@@ -122,11 +124,14 @@ int main(int argc, char** argv) {
   double resolution = 0.1001, min_wall_s = 2.0;
   std::vector<int> robots = {20, 100, 1000, 10000};
   std::vector<std::string> scenarios = {"paper", "table1"};
-  int substeps = arena::PhysicsDef{}.substeps, threads = arena::PhysicsDef{}.threads;
+  int substeps = arena::PhysicsDef{}.substeps, threads = arena::PhysicsDef{}.threads, map_robots = 0;
   bool accuracy = false, console = false, all_box2d = false;
   app.add_option("--map", map_path, "base bitmap (black = occupied)")->check(CLI::ExistingFile);
   app.add_option("--resolution", resolution, "metres per pixel of the base bitmap");
-  app.add_option("--robots", robots, "robot counts")->delimiter(',');
+  app.add_option("--robots", robots, "robot counts")->delimiter(',')->check(CLI::PositiveNumber);
+  app.add_option("--map-robots", map_robots,
+                 "the map sized for this many robots, whatever the count (0: each count's own)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--scenarios", scenarios, "paper, table1 and/or physics")
       ->delimiter(',')
       ->check(CLI::IsMember({"paper", "table1", "physics"}));
@@ -157,13 +162,14 @@ int main(int argc, char** argv) {
     const arena::OccupancyGrid base = arena::LoadBitmap(bitmap);
     for (const std::string& scenario : scenarios)
       for (int n : robots) {
-        arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42);
+        arena::WorldDef def = arena::ScaledWorld(base, n, 20, 42, map_robots);
         def.physics.substeps = substeps;
         def.physics.threads = threads;
         def.physics.free_kinematics = !all_box2d;
         def.robots.sensors.Set(arena::SensorId::kLaser, scenario == "table1");
         if (scenario == "physics") def.robots.sensors = arena::SensorSet();
-        benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def)
+        benchmark::RegisterBenchmark((scenario + "/" + std::to_string(n)).c_str(), Tick, def,
+                                     map_robots ? map_robots : n)
             ->UseRealTime()
             ->MinTime(min_wall_s)
             ->Unit(benchmark::kMillisecond);

@@ -141,22 +141,37 @@ TEST(Ranger, WallClearanceWallsAndTargetsWithin) {
 }
 
 // robots are visited bucket by bucket, the buckets in Z-order
+// Both ways of ordering the buckets: a counting sort where most buckets hold robots, a sort of
+// the occupied buckets where a few robots are on a large map
 TEST(Ranger, TargetsInBucketOrderFollowZOrder) {
-  OccupancyGrid g;
-  g.width = g.height = 220;  // 22 m: 4 x 4 buckets of 5.5 m
-  g.resolution_m = 0.1;
-  g.cells.assign(size_t(220) * 220, 0);
-  Ranger ranger(g, 0.3);
-  std::vector<RangeTarget> targets;
-  for (int by = 3; by >= 0; --by)
-    for (int bx = 3; bx >= 0; --bx) targets.push_back({{5.5 * bx + 2.75, 5.5 * by + 2.75}, 1, 0});
-  ranger.SetTargets(targets);
-  const std::span<const int> order = ranger.TargetsInBucketOrder();
-  ASSERT_EQ(order.size(), targets.size());
-  auto key = [&](int i) {
-    return MortonKey(uint32_t(targets[i].center_m.x() / 5.5), uint32_t(targets[i].center_m.y() / 5.5));
+  auto check = [](int cells, std::vector<RangeTarget> targets) {
+    OccupancyGrid g;
+    g.width = g.height = cells;
+    g.resolution_m = 0.1;
+    g.cells.assign(size_t(cells) * cells, 0);
+    Ranger ranger(g, 0.3);
+    ranger.SetTargets(targets);
+    const std::span<const int> order = ranger.TargetsInBucketOrder();
+    ASSERT_EQ(order.size(), targets.size());
+    auto key = [&](int i) {
+      return MortonKey(uint32_t(targets[i].center_m.x() / 5.5), uint32_t(targets[i].center_m.y() / 5.5));
+    };
+    // bucket by bucket in Z-order, within a bucket in index order
+    for (size_t k = 1; k < order.size(); ++k)
+      EXPECT_LT(std::pair(key(order[k - 1]), order[k - 1]), std::pair(key(order[k]), order[k])) << k;
   };
-  for (size_t k = 1; k < order.size(); ++k) EXPECT_LT(key(order[k - 1]), key(order[k]));
+  std::vector<RangeTarget> every_bucket;  // 22 m: 4 x 4 buckets of 5.5 m, one robot each
+  for (int by = 3; by >= 0; --by)
+    for (int bx = 3; bx >= 0; --bx) every_bucket.push_back({{5.5 * bx + 2.75, 5.5 * by + 2.75}, 1, 0});
+  check(220, every_bucket);
+  std::vector<RangeTarget> few;  // 19 robots about 13 points, in a few of the 1,600 buckets of 220 m
+  Rng rng(3);
+  for (int i = 0; i < 13; ++i) {
+    const Vec2 c(rng.Uniform(1.0, 219.0), rng.Uniform(1.0, 219.0));
+    few.push_back({c, 1, 0});
+    if (i % 2) few.push_back({c + Vec2(0.5, 0.3), 1, 0});
+  }
+  check(2200, few);
 }
 
 TEST(Ranger, GridCastAgreesWithBox2D) {

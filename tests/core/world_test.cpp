@@ -332,6 +332,25 @@ robots:
   }
 }
 
+// The benchmark's worlds: robots at the density of the base map, or fewer on the map of more
+TEST(World, AScaledWorldCanHoldFewerRobotsThanItsMapIsFor) {
+  const OccupancyGrid base = testing::Hall("robots:\n  count: 1\n").grid;
+  const WorldDef big = ScaledWorld(base, 2400, 20, 5), few = ScaledWorld(base, 100, 20, 5, 2400);
+  EXPECT_EQ(few.grid.width, big.grid.width);
+  EXPECT_EQ(few.grid.height, big.grid.height);
+  EXPECT_EQ(few.grid.cells, big.grid.cells);
+  ASSERT_EQ(few.robots.poses.size(), 100u);
+  EXPECT_EQ(few.robots.count, 100);
+  EXPECT_GT(big.grid.width, 4 * ScaledWorld(base, 100, 20, 5).grid.width) << "the map grows with the robots";
+  EXPECT_EQ(ScaledWorld(base, 100, 20, 5, 100).robots.poses, ScaledWorld(base, 100, 20, 5).robots.poses);
+  const double reach = 0.5 * few.robots.footprint_m * std::numbers::sqrt2;
+  for (size_t i = 0; i < few.robots.poses.size(); ++i) {
+    const Eigen::Vector3d& p = few.robots.poses[i];
+    EXPECT_FALSE(few.grid.Occupied(int(p.x() / few.grid.resolution_m), int(p.y() / few.grid.resolution_m))) << i;
+    for (size_t j = 0; j < i; ++j) EXPECT_GT((p - few.robots.poses[j]).head<2>().norm(), 2 * reach) << i << " " << j;
+  }
+}
+
 // From 1,024 robots per thread, the free robots are decided on the sensing threads too
 TEST(World, FreeRobotsAreTheSameOnOneThreadAndTwo) {
   // the hall tiled for 2,400 robots, 20 in each copy

@@ -47,6 +47,22 @@ TEST_F(ProgramsTest, EveryProgramPrintsTheProjectVersion) {
   }
 }
 
+#ifdef ARENA_HAVE_BENCH
+// bench/curve sets robot count and map size apart: 20 robots on the map of 500
+TEST_F(ProgramsTest, TheBenchmarkPutsRobotsOnTheMapOfAnotherCount) {
+  const Outcome o =
+      Run("arena-bench", {"--robots", "20", "--map-robots", "500", "--scenarios", "physics", "--min-seconds", "0.01",
+                          "--map", std::string(ARENA_SOURCE_DIR) + "/maps/easy.png"});
+  ASSERT_EQ(o.status, 0) << o.out;
+  const size_t row = o.out.find("\nphysics,");
+  ASSERT_NE(row, std::string::npos) << o.out;
+  const std::string line = o.out.substr(row + 1, o.out.find('\n', row + 1) - row - 1);
+  EXPECT_EQ(line.substr(0, line.find(',', 8)), "physics,20") << line;
+  EXPECT_EQ(line.substr(line.rfind(',')), ",500") << line;
+  EXPECT_EQ(Run("arena-bench", {"--robots", "20", "--map-robots", "-1"}).status, 105) << "a negative map";
+}
+#endif
+
 TEST_F(ProgramsTest, ABadWorldFileExitsWithTwo) {
   EXPECT_EQ(Run("arena-server", {"--world", BadWorld(), "--port", "0"}).status, 2);
 #ifdef ARENA_HAVE_RENDER

@@ -1,6 +1,7 @@
 #include "arena/core/ranger.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -346,12 +347,24 @@ void Ranger::SetTargets(std::span<const RangeTarget> targets) {
   for (size_t i = 0; i < targets_.size(); ++i) order_[fill_[bucket_[i]]++] = int(i);
   bucketed_.resize(targets_.size());
   for (size_t k = 0; k < order_.size(); ++k) bucketed_[k] = targets_[order_[k]];
-  // the same buckets visited in Z-order: a counting sort by each bucket's rank
-  fill_.assign(z_rank_.size() + 1, 0);
-  for (size_t b = 0; b < z_rank_.size(); ++b) fill_[z_rank_[b] + 1] = start_[b + 1] - start_[b];
-  for (size_t r = 1; r < fill_.size(); ++r) fill_[r] += fill_[r - 1];
+  // the same buckets visited in Z-order
   visit_.resize(targets_.size());
-  for (size_t b = 0; b < z_rank_.size(); ++b)
+  occupied_.clear();
+  for (size_t k = 0; k < order_.size(); k = size_t(start_[occupied_.back() + 1]))
+    occupied_.push_back(bucket_[order_[k]]);
+  const size_t m = occupied_.size();
+  if (m * std::bit_width(m) < z_rank_.size()) {
+    // few robots on a large map: sort the occupied buckets by rank, rather than pass over every bucket
+    std::ranges::sort(occupied_, {}, [&](int b) { return z_rank_[b]; });
+    auto next = visit_.begin();
+    for (int b : occupied_) next = std::copy(order_.begin() + start_[b], order_.begin() + start_[b + 1], next);
+    return;
+  }
+  // a counting sort by each bucket's rank
+  fill_.assign(z_rank_.size() + 1, 0);
+  for (int b : occupied_) fill_[z_rank_[b] + 1] = start_[b + 1] - start_[b];
+  for (size_t r = 1; r < fill_.size(); ++r) fill_[r] += fill_[r - 1];
+  for (int b : occupied_)
     std::copy(order_.begin() + start_[b], order_.begin() + start_[b + 1], visit_.begin() + fill_[z_rank_[b]]);
 }
 

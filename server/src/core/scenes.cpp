@@ -8,11 +8,13 @@
 
 namespace arena {
 
-WorldDef ScaledWorld(const OccupancyGrid& base, int robots, int base_robots, uint64_t seed) {
+WorldDef ScaledWorld(const OccupancyGrid& base, int robots, int base_robots, uint64_t seed, int map_robots) {
+  if (map_robots <= 0) map_robots = robots;
   // side grows with the square root of the robot count: same robots per square metre
-  const double scale = std::sqrt(double(robots) / base_robots);
+  const double scale = std::sqrt(double(map_robots) / base_robots);
   WorldDef def;
-  def.source = "scaled world (" + std::to_string(robots) + " robots)";
+  def.source = "scaled world (" + std::to_string(robots) + " robots" +
+               (map_robots == robots ? "" : " on a map for " + std::to_string(map_robots)) + ")";
   OccupancyGrid& g = def.grid;
   g.resolution_m = base.resolution_m;
   g.origin_m = Vec2::Zero();

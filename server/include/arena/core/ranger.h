@@ -127,6 +127,7 @@ class Ranger {
   std::vector<int> start_, order_;
   std::vector<int> bucket_, fill_;  // SetTargets' scratch: each target's bucket, the next free slots
   std::vector<int> z_rank_;         // each bucket's place in Z-order
+  std::vector<int> occupied_;       // SetTargets' scratch: the buckets holding targets
   std::vector<int> visit_;          // the targets bucket by bucket in Z-order
   std::vector<RangeTarget> targets_;
   std::vector<RangeTarget> bucketed_;  // targets_[order_[k]] at k: a query reads whole rows of buckets in sequence
