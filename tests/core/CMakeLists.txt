@@ -5,6 +5,7 @@ target_include_directories(world_file_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/s
 arena_test(ranger_test SOURCES ranger_test.cpp LIBS arena::core box2d::box2d LABELS core)
 arena_test(world_test SOURCES world_test.cpp LIBS arena::core box2d::box2d LABELS core)
 arena_test(rng_test SOURCES rng_test.cpp LIBS arena::core LABELS core)
+arena_test(geometry_test SOURCES geometry_test.cpp LIBS arena::core LABELS core)
 arena_test(draw_test SOURCES draw_test.cpp LIBS arena::core LABELS core)
 arena_test(sensor_unit_test SOURCES sensor_unit_test.cpp LIBS arena::core LABELS core)
 arena_test(disruptions_test SOURCES disruptions_test.cpp LIBS arena::core LABELS core)

@@ -2,9 +2,14 @@
 
 #include <box2d/box2d.h>
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "arena/core/rng.h"
@@ -85,6 +90,41 @@ OccupancyGrid ScatteredCells(int side, double resolution_m, int count, Rng& rng)
   g.cells.assign(size_t(side) * side, 0);
   for (int k = 0; k < count; ++k) g.cells[size_t(rng.Uniform(0, side)) * side + size_t(rng.Uniform(0, side))] = 1;
   return g;
+}
+
+// the largest AnonHugePages of this process's mappings, KiB (/proc/self/smaps)
+long LargestHugeMappingKiB() {
+  std::ifstream smaps("/proc/self/smaps");
+  long largest = 0;
+  for (std::string line; std::getline(smaps, line);)
+    if (line.starts_with("AnonHugePages:")) largest = std::max(largest, std::stol(line.substr(14)));
+  return largest;
+}
+
+TEST(Ranger, ALargeFieldIsOnHugePagesAfterTheHeapWasUsed) {
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(thp, modes);
+  if (modes.find("[never]") != std::string::npos || modes.empty()) GTEST_SKIP() << "no transparent huge pages here";
+  // a map's build touches heap memory and frees it, and memory handed out again from there
+  // stays on 4 KiB pages whatever the advice: 48 MiB of heap, touched and freed
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  void* scratch = std::malloc(size_t(48) << 20);
+  ASSERT_NE(scratch, nullptr);
+  std::memset(scratch, 1, size_t(48) << 20);
+  std::free(scratch);
+  OccupancyGrid g;  // 4,096 cells square: a field of 8 MiB at 4 bits a cell
+  g.width = g.height = 4096;
+  g.resolution_m = 0.05;
+  g.cells.assign(size_t(g.width) * g.height, 0);
+  for (int y = 0; y < g.height; y += 64)
+    for (int x = 0; x < g.width; ++x) g.cells[size_t(y) * g.width + x] = 1;
+  const long before = LargestHugeMappingKiB();
+  Ranger ranger(g, 0.3);
+  const long after = LargestHugeMappingKiB();
+  EXPECT_GE(after, 8 << 10) << "huge pages before the ranger: " << before << " KiB in the largest mapping";
+  EXPECT_NEAR(ranger.CastGrid({10.0, 1.0}, Heading(M_PI / 2), 8.0), 2.2, 1e-9);  // the wall of row 64
 }
 
 TEST(Ranger, WallAtKnownDistance) {

@@ -1,6 +1,24 @@
 #include "arena/core/geometry.h"
 
+#include <cmath>
+#include <numbers>
+
 namespace arena {
+
+double RemainderTwoPi(double a) {
+  constexpr double kPi = std::numbers::pi, kTwoPi = 2 * kPi;
+  if (std::abs(a) < 0x1p40) {
+    // n, the integer nearest a / 2 pi (by adding and taking away 1.5 * 2^52), may be one off only
+    // where a / 2 pi is within a rounding of a half; otherwise a - n * 2 pi is the remainder,
+    // which is representable, so the one rounding of a fused multiply-add leaves it exact. A
+    // rounded difference within (-pi, pi) is the exact one's (rounding is monotone), so n was
+    // the nearest integer; an exact zero takes a's sign, as IEEE's remainder gives it
+    const double n = (a * (1 / kTwoPi) + 0x1.8p52) - 0x1.8p52;
+    const double r = std::fma(-n, kTwoPi, a);
+    if (r > -kPi && r < kPi) return r != 0 ? r : std::copysign(0.0, a);
+  }
+  return std::remainder(a, kTwoPi);
+}
 
 uint64_t MortonKey(uint32_t x, uint32_t y) {
   auto spread = [](uint64_t v) {

@@ -34,23 +34,42 @@ double FastAtan2(double y, double x) {
 constexpr int kMinJump = 4;
 constexpr uint8_t kJumpFrom = kMinJump + 1;
 
-// memory filled with `fill`, aligned to a cache line (to 2 MiB and advised onto transparent huge
-// pages when large)
-uint8_t* AllocateTiles(size_t bytes, uint8_t fill) {
-  constexpr size_t kHuge = size_t(2) << 20;
-  const bool huge = bytes >= kHuge;
-  const size_t rounded = huge ? (bytes + kHuge - 1) / kHuge * kHuge : bytes;
-  auto* p = static_cast<uint8_t*>(std::aligned_alloc(huge ? kHuge : 64, (rounded + 63) / 64 * 64));
-  if (!p) throw std::bad_alloc();
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  if (huge) madvise(p, rounded, MADV_HUGEPAGE);  // only advice: failure just means small pages
-#endif
-  std::memset(p, fill, bytes);
-  return p;
-}
 }  // namespace
 
-void Ranger::FreeDeleter::operator()(uint8_t* p) const { std::free(p); }
+Ranger::Tiles Ranger::AllocateTiles(size_t bytes, uint8_t fill) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr size_t kHuge = size_t(2) << 20;
+  if (bytes >= kHuge) {
+    // pages of its own, 2 MiB aligned and advised onto transparent huge pages before their first
+    // touch: heap memory that an earlier allocation touched stays on 4 KiB pages whatever the advice
+    const size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+    void* mapped = mmap(nullptr, rounded + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (mapped == MAP_FAILED) throw std::bad_alloc();
+    const uintptr_t begin = reinterpret_cast<uintptr_t>(mapped), start = (begin + kHuge - 1) & ~(kHuge - 1);
+    if (start > begin) munmap(mapped, start - begin);
+    munmap(reinterpret_cast<void*>(start + rounded), kHuge - (start - begin));
+    auto* p = reinterpret_cast<uint8_t*>(start);
+    madvise(p, rounded, MADV_HUGEPAGE);  // only advice: failure just means small pages
+    std::memset(p, fill, bytes);
+    return Tiles(p, TileDeleter{rounded});
+  }
+#endif
+  // a cache line's alignment, so that a tile starts a line
+  auto* p = static_cast<uint8_t*>(std::aligned_alloc(64, (bytes + 63) / 64 * 64));
+  if (!p) throw std::bad_alloc();
+  std::memset(p, fill, bytes);
+  return Tiles(p);
+}
+
+void Ranger::TileDeleter::operator()(uint8_t* p) const {
+#if defined(__linux__)
+  if (mapped_bytes > 0) {
+    munmap(p, mapped_bytes);
+    return;
+  }
+#endif
+  std::free(p);
+}
 
 Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
     : grid_(grid),
@@ -66,11 +85,11 @@ Ranger::Ranger(const OccupancyGrid& grid, double robot_half_side_m)
     return std::min(255, clearance[(y - 1) * grid.width + x - 1] + 1);
   };
   const size_t tiles_y = (size_t(grid.height) + 2 + kTileHeight - 1) / kTileHeight;
-  padded_.reset(AllocateTiles(tiles_x_ * tiles_y * kTileWidth * kTileHeight / 2, 0));
+  padded_ = AllocateTiles(tiles_x_ * tiles_y * kTileWidth * kTileHeight / 2, 0);
   // the block level: each block's least clearance (0 where it holds an occupied cell)
   coarse_tiles_x_ = ((stride_ + kBlock - 1) / kBlock + kTile - 1) / kTile;
   const size_t coarse_tiles_y = ((size_t(grid.height) + 2 + kBlock - 1) / kBlock + kTile - 1) / kTile;
-  coarse_.reset(AllocateTiles(coarse_tiles_x_ * coarse_tiles_y * kTile * kTile, 255));
+  coarse_ = AllocateTiles(coarse_tiles_x_ * coarse_tiles_y * kTile * kTile, 255);
   for (size_t y = 0; y < size_t(grid.height) + 2; ++y)
     for (size_t x = 0; x < stride_; ++x) {
       const int v = padded(x, y);

@@ -348,15 +348,14 @@ void World::Step() {
 }
 
 void World::MoveFreeRobots(float dt) {
-  // robots visited in bucket order, so that neighbours' motion shares cached memory; each
-  // robot's steps and measures depend on itself only, so all its substeps are taken at once and
-  // parts of the order may move on different threads (from as many robots as FindFree splits)
-  const std::span<const int> order = ranger_->TargetsInBucketOrder();
-  const size_t parts = FreeRobotParts(order.size());
+  // robots visited in index order: their motion reads and writes their own state only, so the
+  // arrays stream through the cache; all of a robot's substeps are taken at once, and runs of
+  // robots may move on different threads (from as many robots as FindFree splits)
+  const size_t robots = robots_.size(), parts = FreeRobotParts(robots);
   std::vector<int64_t> stalled(parts, 0);
   auto move = [&](int part) {
     int64_t n = 0;  // counted here, written once: the threads' counts share a cache line
-    for (const int i : PartOf(order, part, parts)) {
+    for (int i = int(robots * part / parts); i < int(robots * (part + 1) / parts); ++i) {
       if (in_solve_[i]) continue;
       const RobotState& r = robots_[i];
       const bool stopped = r.broken || r.failed;

@@ -9,6 +9,11 @@ namespace arena {
 
 using Vec2 = Eigen::Vector2d;
 
+/// std::remainder(a, 2 * pi), bit for bit, at a third of its cost where it can: a body's angle,
+/// which Box2D never wraps, is more than a turn off once its robot has turned one and a half
+/// times more one way than the other.
+double RemainderTwoPi(double a);
+
 /// Wraps an angle in radians into (-pi, pi].
 inline double WrapAngle(double a) {
   constexpr double kPi = std::numbers::pi;
@@ -17,7 +22,7 @@ inline double WrapAngle(double a) {
   // (Sterbenz), so this is what std::remainder gives, cheaply
   const double b = a > 0 ? a - 2 * kPi : a + 2 * kPi;
   if (b > -kPi && b <= kPi) return b;
-  a = std::remainder(a, 2 * kPi);
+  a = RemainderTwoPi(a);
   return a <= -kPi ? a + 2 * kPi : a;
 }
 

@@ -72,9 +72,13 @@ class Ranger {
 
  private:
   const OccupancyGrid& grid_;
-  struct FreeDeleter {
+  // the field's and the block level's memory: when large, pages of its own from the OS
+  struct TileDeleter {
+    size_t mapped_bytes;  // 0 (as std::unique_ptr value-initializes it): from the heap
     void operator()(uint8_t* p) const;
   };
+  using Tiles = std::unique_ptr<uint8_t[], TileDeleter>;
+  static Tiles AllocateTiles(size_t bytes, uint8_t fill);
   size_t stride_;  // padded row length
   // clearance + 1 in cells (0 = occupied), one-cell ring of zeros, 4 bits a cell (half the
   // bytes to miss the cache), capped at kFieldMax. Exact where it is read as a jump: a cast
@@ -87,7 +91,7 @@ class Ranger {
   static constexpr int kFieldMax = 15;
   static constexpr size_t kTileWidth = 16, kTileHeight = 8;
   size_t tiles_x_;
-  std::unique_ptr<uint8_t[], FreeDeleter> padded_;
+  Tiles padded_;
   // entry (x, y)'s place in tiles of W x H entries, tiles_x to a row of tiles
   template <size_t W, size_t H>
   static size_t TiledIndex(size_t x, size_t y, size_t tiles_x) {
@@ -102,7 +106,7 @@ class Ranger {
   // tile starts a line)
   static constexpr size_t kBlock = 4, kTile = 8;
   size_t coarse_tiles_x_ = 0;
-  std::unique_ptr<uint8_t[], FreeDeleter> coarse_;
+  Tiles coarse_;
   size_t BlockIndex(size_t x, size_t y) const {
     return TiledIndex<kTile, kTile>(x / kBlock, y / kBlock, coarse_tiles_x_);
   }
