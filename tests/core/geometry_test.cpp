@@ -26,8 +26,9 @@ double WrapByRemainder(double a) {
 
 // the angles a body reaches, and those a rounding away from where the nearest turn is a tie
 std::vector<double> Angles() {
-  std::vector<double> angles = {0.0, -0.0, kPi, -kPi, 2 * kPi, -2 * kPi, 3 * kPi, -3 * kPi, 0x1p40, -0x1p40, 1e300,
-                                std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()};
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> angles{0.0,      -0.0,   kPi,     -kPi,  2 * kPi, -2 * kPi, 3 * kPi,
+                             -3 * kPi, 0x1p40, -0x1p40, 1e300, inf,     nan};
   Rng rng(11);
   for (int i = 0; i < 400000; ++i) {
     const double magnitude = std::pow(10.0, -3 + 18 * rng.Uniform());  // 1e-3 to 1e15 rad
