@@ -180,9 +180,8 @@ TEST(Ranger, WallClearanceWallsAndTargetsWithin) {
   EXPECT_FALSE(robots.TargetWithin({15, 15}, 5.0, 2)) << "not itself";
 }
 
-// robots are visited bucket by bucket, the buckets in Z-order
-// Both ways of ordering the buckets: a counting sort where most buckets hold robots, a sort of
-// the occupied buckets where a few robots are on a large map
+// robots are visited bucket by bucket, the buckets in Z-order, both ways: a counting sort where
+// most buckets hold robots, a sort of the occupied buckets where a few robots are on a large map
 TEST(Ranger, TargetsInBucketOrderFollowZOrder) {
   auto check = [](int cells, std::vector<RangeTarget> targets) {
     OccupancyGrid g;
