@@ -14,6 +14,9 @@ endif()
 if(ARENA_BUILD_BENCH)
   add_executable(arena-bench arena_bench.cpp)
   target_link_libraries(arena-bench PRIVATE arena::core arena::cli benchmark::benchmark)
+  # the machine's clock and memory latency, recorded beside arena-bench's figures (bench/run)
+  add_executable(arena-machine-probe ${PROJECT_SOURCE_DIR}/bench/machine_probe.cpp)
+  target_link_libraries(arena-machine-probe PRIVATE arena::cli)
 endif()
 
 # child processes that die with their parent: arena-trial's and the integration tests'

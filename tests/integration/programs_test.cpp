@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -35,7 +37,7 @@ class ProgramsTest : public ::testing::Test {
 TEST_F(ProgramsTest, EveryProgramPrintsTheProjectVersion) {
   std::vector<std::string> programs = {"arena-server", "arena-trial", "arena-controller"};
 #ifdef ARENA_HAVE_BENCH
-  programs.insert(programs.end(), {"arena-bench", "arena-net-bench"});
+  programs.insert(programs.end(), {"arena-bench", "arena-net-bench", "arena-machine-probe"});
 #endif
 #ifdef ARENA_HAVE_RENDER
   programs.push_back("arena-demo");
@@ -60,6 +62,29 @@ TEST_F(ProgramsTest, TheBenchmarkPutsRobotsOnTheMapOfAnotherCount) {
   EXPECT_EQ(line.substr(0, line.find(',', 8)), "physics,20") << line;
   EXPECT_EQ(line.substr(line.rfind(',')), ",500") << line;
   EXPECT_EQ(Run("arena-bench", {"--robots", "20", "--map-robots", "-1"}).status, 105) << "a negative map";
+}
+
+// bench/run's machine probe: a clock, loads from memory slower than from the nearest cache, reads in order faster
+TEST_F(ProgramsTest, TheMachineProbeTellsTheCacheFromMemory) {
+  const Outcome o = Run("arena-machine-probe", {"--mib", "0.0625,256", "--min-seconds", "0.05"});
+  ASSERT_EQ(o.status, 0) << o.out;
+  std::map<std::string, double> value;  // by measure and working set
+  std::istringstream rows(o.out);
+  std::string row;
+  std::getline(rows, row);
+  EXPECT_EQ(row, "measure,working_set_mib,value");
+  while (std::getline(rows, row)) {
+    const size_t last = row.rfind(',');
+    value[row.substr(0, last)] = std::stod(row.substr(last + 1));
+  }
+  ASSERT_EQ(value.size(), 4u) << o.out;
+  EXPECT_GT(value["clock_ghz,"], 0.2) << o.out;
+  EXPECT_LT(value["clock_ghz,"], 10) << o.out;
+  // 64 KiB stay in the first or second level; 256 MiB are beyond a core's last level (here 32 MiB)
+  EXPECT_GT(value["ns_per_load,256"], 4 * value["ns_per_load,0.0625"]) << o.out;
+  // read in order, the same 256 MiB come faster than a line per chased load
+  EXPECT_GT(value["read_gb_per_s,256"], 4 * 64 / value["ns_per_load,256"]) << o.out;
+  EXPECT_EQ(Run("arena-machine-probe", {"--mib", "0"}).status, 105) << "an empty working set";
 }
 #endif
 
