@@ -1,6 +1,7 @@
 // arena-machine-probe: what this machine gives a program at the moment, as CSV rows
 //   measure,working_set_mib,value
-// - clock_ghz: the core's clock, from a chain of dependent integer additions (one cycle each);
+// - clock_ghz: the core's clock, from a chain of dependent integer additions (one cycle each; on
+//   x86-64 and AArch64);
 // - ns_per_load at each working-set size: a chase through a random cycle of cache lines (each
 //   load's address is the last load's value, so no two are in flight together);
 // - read_gb_per_s at the largest size: the same memory summed in order, the prefetchers ahead.
@@ -27,6 +28,8 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point begin) { return std::chrono::duration<double>(Clock::now() - begin).count(); }
 
+#if defined(__x86_64__) || defined(__aarch64__)
+constexpr bool kHasClock = true;
 // cycles per ns of 8 dependent additions a round, for at least min_seconds
 double ClockGhz(double min_seconds) {
   uint64_t x = 0, rounds = 0;
@@ -39,13 +42,11 @@ double ClockGhz(double min_seconds) {
           "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
           "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0"
           : "+r"(x));
-#elif defined(__aarch64__)
+#else
       asm volatile(
           "add %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\t"
           "add %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1"
           : "+r"(x));
-#else
-#error "arena-machine-probe: the clock's chain is written for x86-64 and AArch64"
 #endif
     }
     rounds += 1 << 20;
@@ -54,6 +55,10 @@ double ClockGhz(double min_seconds) {
   if (x != 8 * rounds) std::abort();
   return 8.0 * double(rounds) / (elapsed * 1e9);
 }
+#else
+constexpr bool kHasClock = false;  // the chain is written for x86-64 and AArch64 only: no clock row elsewhere
+double ClockGhz(double) { return 0; }
+#endif
 
 struct alignas(64) Line {
   const Line* next;
@@ -135,7 +140,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   arena::cli::StartLogging("arena-machine-probe", log_level);
   std::cout << "measure,working_set_mib,value\n";
-  std::cout << "clock_ghz,," << ClockGhz(min_seconds) << std::endl;
+  if (kHasClock) std::cout << "clock_ghz,," << ClockGhz(min_seconds) << std::endl;
   auto lines_in = [](double mib) { return std::max<size_t>(2, size_t(mib * (1 << 20)) / sizeof(Line)); };
   double mib = 0;
   try {

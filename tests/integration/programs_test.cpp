@@ -77,9 +77,13 @@ TEST_F(ProgramsTest, TheMachineProbeTellsTheCacheFromMemory) {
     const size_t last = row.rfind(',');
     value[row.substr(0, last)] = std::stod(row.substr(last + 1));
   }
-  ASSERT_EQ(value.size(), 4u) << o.out;
+#if defined(__x86_64__) || defined(__aarch64__)
+  ASSERT_EQ(value.count("clock_ghz,"), 1u) << o.out;
   EXPECT_GT(value["clock_ghz,"], 0.2) << o.out;
   EXPECT_LT(value["clock_ghz,"], 10) << o.out;
+#endif
+  ASSERT_EQ(value.count("ns_per_load,0.0625") + value.count("ns_per_load,256") + value.count("read_gb_per_s,256"), 3u)
+      << o.out;
   // 64 KiB stay in the first or second level; 256 MiB are beyond a core's last level (here 32 MiB)
   EXPECT_GT(value["ns_per_load,256"], 4 * value["ns_per_load,0.0625"]) << o.out;
   // read in order, the same 256 MiB come faster than a line per chased load
