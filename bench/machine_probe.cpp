@@ -18,6 +18,7 @@
 #include <memory>
 #include <numeric>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "arena/cli.h"
@@ -26,16 +27,27 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double SecondsSince(Clock::time_point begin) { return std::chrono::duration<double>(Clock::now() - begin).count(); }
+// calls round() until min_seconds have passed: the rounds and the seconds they took
+template <typename Round>
+std::pair<uint64_t, double> Repeat(double min_seconds, Round round) {
+  const auto begin = Clock::now();
+  uint64_t rounds = 0;
+  double elapsed = 0;
+  do {
+    round();
+    ++rounds;
+    elapsed = std::chrono::duration<double>(Clock::now() - begin).count();
+  } while (elapsed < min_seconds);
+  return {rounds, elapsed};
+}
 
 #if defined(__x86_64__) || defined(__aarch64__)
 constexpr bool kHasClock = true;
 // cycles per ns of 8 dependent additions a round, for at least min_seconds
 double ClockGhz(double min_seconds) {
-  uint64_t x = 0, rounds = 0;
-  const auto begin = Clock::now();
-  double elapsed = 0;
-  do {
+  constexpr int kAdds = 8 << 20;  // a round: 2^20 chains of 8
+  uint64_t x = 0;
+  const auto [rounds, elapsed] = Repeat(min_seconds, [&] {
     for (int i = 0; i < (1 << 20); ++i) {
 #if defined(__x86_64__)
       asm volatile(
@@ -49,11 +61,9 @@ double ClockGhz(double min_seconds) {
           : "+r"(x));
 #endif
     }
-    rounds += 1 << 20;
-    elapsed = SecondsSince(begin);
-  } while (elapsed < min_seconds);
-  if (x != 8 * rounds) std::abort();
-  return 8.0 * double(rounds) / (elapsed * 1e9);
+  });
+  if (x != kAdds * rounds) std::abort();
+  return double(kAdds) * double(rounds) / (elapsed * 1e9);
 }
 #else
 constexpr bool kHasClock = false;  // the chain is written for x86-64 and AArch64 only: no clock row elsewhere
@@ -91,16 +101,12 @@ double ChaseNs(size_t count, double min_seconds, uint64_t seed) {
   for (size_t i = 0; i < count; ++i) lines[i].next = &lines[cycle[i]];
   const Line* p = &lines[0];
   for (size_t i = 0; i < count; ++i) p = p->next;  // warm: every line once
-  const auto begin = Clock::now();
-  size_t loads = 0;
-  double elapsed = 0;
-  do {
-    for (int i = 0; i < (1 << 20); ++i) p = p->next;
-    loads += 1 << 20;
-    elapsed = SecondsSince(begin);
-  } while (elapsed < min_seconds);
+  constexpr int kLoads = 1 << 20;                  // a round
+  const auto [rounds, elapsed] = Repeat(min_seconds, [&] {
+    for (int i = 0; i < kLoads; ++i) p = p->next;
+  });
   if (p == nullptr) std::abort();  // keeps the chase: its result is used
-  return elapsed * 1e9 / double(loads);
+  return elapsed * 1e9 / (double(kLoads) * double(rounds));
 }
 
 // GB per second of summing `count` lines, 8 words each, in order
@@ -109,18 +115,14 @@ double ReadGbPerS(size_t count, double min_seconds) {
   auto* words = reinterpret_cast<uint64_t*>(lines.get());
   const size_t n = count * sizeof(Line) / sizeof(uint64_t);
   for (size_t i = 0; i < n; ++i) words[i] = i;
-  const auto begin = Clock::now();
-  uint64_t sum = 0, passes = 0;
-  double elapsed = 0;
-  do {
-    // a line a step, its words added as a tree: one addition a line waits on the last
+  uint64_t sum = 0;
+  // a line a step, its words added as a tree: one addition a line waits on the last
+  const auto [passes, elapsed] = Repeat(min_seconds, [&] {
     for (size_t i = 0; i < n; i += 8) {
       const uint64_t* w = words + i;
       sum += ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
     }
-    ++passes;
-    elapsed = SecondsSince(begin);
-  } while (elapsed < min_seconds);
+  });
   if (sum != passes * (n * (n - 1) / 2)) std::abort();  // keeps the sum: its result is used
   return double(passes * n * sizeof(uint64_t)) / (elapsed * 1e9);
 }

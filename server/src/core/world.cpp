@@ -24,10 +24,15 @@ namespace {
 
 b2Vec2 ToB2(const Vec2& v) { return b2Vec2(float(v.x()), float(v.y())); }
 
-// part `part` of `parts` contiguous runs of `order`, for one thread each
+// part `part` of `parts` contiguous runs of `count` items, [begin, end), for one thread each
+struct Run {
+  size_t begin, end;
+};
+Run PartRun(size_t count, int part, size_t parts) { return {count * part / parts, count * (part + 1) / parts}; }
+
 std::span<const int> PartOf(std::span<const int> order, int part, size_t parts) {
-  const size_t n = order.size(), begin = n * part / parts, end = n * (part + 1) / parts;
-  return order.subspan(begin, end - begin);
+  const Run run = PartRun(order.size(), part, parts);
+  return order.subspan(run.begin, run.end - run.begin);
 }
 
 // FNV-1a over raw bytes, for the state hash
@@ -355,7 +360,8 @@ void World::MoveFreeRobots(float dt) {
   std::vector<int64_t> stalled(parts, 0);
   auto move = [&](int part) {
     int64_t n = 0;  // counted here, written once: the threads' counts share a cache line
-    for (int i = int(robots * part / parts); i < int(robots * (part + 1) / parts); ++i) {
+    const Run run = PartRun(robots, part, parts);
+    for (int i = int(run.begin); i < int(run.end); ++i) {
       if (in_solve_[i]) continue;
       const RobotState& r = robots_[i];
       const bool stopped = r.broken || r.failed;
