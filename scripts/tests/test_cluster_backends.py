@@ -41,9 +41,11 @@ def _start(args, cwd, log):
                             stdin=subprocess.DEVNULL, env=dict(os.environ, PYTHONPATH=""), start_new_session=True)
 
 
-@pytest.fixture
-def dask_cluster(tmp_path):
-    """A scheduler and a worker process with 2 worker processes, each in a directory of its own."""
+@pytest.fixture(scope="module")
+def dask_cluster(tmp_path_factory):
+    """A scheduler and a worker process with 2 worker processes, each in a directory of its own; the module's
+    tests share it (a start and a graceful stop take about 10 s)."""
+    tmp_path = tmp_path_factory.mktemp("dask")
     dirs = {name: tmp_path / name for name in ("scheduler", "worker")}
     for d in dirs.values():
         d.mkdir()
