@@ -66,6 +66,58 @@ def test_global_crumbs_radius_is_inclusive_and_compaction_keeps_live_ones():
     assert len(g.live()) == 5 and g.mean_heading_near(0.0, 0.0, 1.0) == pytest.approx(0.25)
 
 
+def _scan_of_the_whole_list(live, x_m, y_m, radius_m):
+    """What mean_heading_near means: every live crumb, in order of arrival, tested by distance."""
+    sx = sy = 0.0
+    n = 0
+    for c in live:
+        dx, dy = c[0] - x_m, c[1] - y_m
+        if dx * dx + dy * dy > radius_m * radius_m:
+            continue
+        sx += math.cos(c[2])
+        sy += math.sin(c[2])
+        n += 1
+    if n == 0 or math.hypot(sx, sy) < 1e-9 * n:
+        return None
+    return math.atan2(sy, sx)
+
+
+@pytest.mark.parametrize("from_drop", [False, True])
+def test_the_crumb_grid_finds_what_a_scan_of_the_whole_list_finds(from_drop):
+    g = GlobalCrumbs(30.0, from_drop)
+    rng = random.Random(7)
+    # robots' positions near cell edges, on them, and coordinates with no cell
+    odd = [0.0, -0.0, 2.0, -2.0, 1.9999999999999998, 4.000000000000001, 1e9, -1e12, math.inf, -math.inf, math.nan]
+    for t in range(400):
+        arrived = [Crumb(odd[t % len(odd)] if k == 0 else rng.uniform(-12, 12), rng.uniform(-12, 12),
+                         rng.uniform(-3.2, 3.2), t * 0.5 - (rng.uniform(0, 25) if from_drop else 0.0))
+                   for k in range(12)]
+        g.add(arrived, t * 0.5)
+        g.expire(t * 0.5)
+        live = g.live()
+        for radius in (0.0, 0.7, 2.0, 3.99, -2.0, 30.0, math.nan):
+            for q in range(4):
+                x = odd[(t + 3) % len(odd)] if q == 0 else rng.uniform(-12, 12)
+                y = rng.uniform(-12, 12)
+                assert g.mean_heading_near(x, y, radius) == _scan_of_the_whole_list(live, x, y, radius), (t, x, y, radius)
+    assert len(g) < 400 * 12  # the list was compacted on the way
+
+
+def test_a_crumb_the_distance_test_rounds_into_the_radius_is_found_across_a_cell_edge():
+    # 1.9999999999999998 - 4.0 rounds to -2.0: within 2 m of x = 4 for the distance test, though below 4 - 2 = 2.0,
+    # a cell edge, in the cell before the one 4 - 2 falls in
+    g = GlobalCrumbs(20.0)
+    g.add([Crumb(1.9999999999999998, 0.0, 0.5, 0.0)], 0.0)
+    assert g.mean_heading_near(4.0, 0.0, 2.0) == pytest.approx(0.5)
+
+
+def test_a_crumb_heading_that_is_not_finite_makes_the_mean_nan_as_in_cpp():
+    g = GlobalCrumbs(20.0)
+    g.add([Crumb(0.0, 0.0, math.inf, 0.0), Crumb(9.0, 9.0, 0.5, 0.0)], 0.0)
+    assert math.isnan(g.mean_heading_near(0.0, 0.0, 1.0))
+    assert g.mean_heading_near(9.0, 9.0, 1.0) == pytest.approx(0.5)
+
+
 def test_frustration_latch_timing():
     f = Frustration(FrustrationParams())  # slow < 0.15 m/s for 1 s latches RandomWalk for 3 s
     ticks = [k / 10 for k in range(61)]

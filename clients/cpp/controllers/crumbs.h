@@ -40,8 +40,11 @@ class GlobalCrumbs {
   };
   double lifetime_s_;
   bool from_drop_;
-  double now_s_ = -1e300;      // the last Expire(): from_drop expiries are not in arrival order
-  std::vector<Entry> crumbs_;  // in order of arrival, so expiry trims the front
+  double now_s_ = -1e300;  // the last Expire(): from_drop expiries are not in arrival order
+  // in order of arrival, so expiry trims the front. A query scans them all: a grid of cells cost
+  // more in lookups than it saved here (the Python twin, where a crumb's test costs 50-100x more,
+  // has one)
+  std::vector<Entry> crumbs_;
   size_t first_live_ = 0;
 };
 
