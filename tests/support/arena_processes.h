@@ -1,5 +1,6 @@
 #pragma once
 // Real arena-server and arena-trial processes for the integration tests, started on port 0.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <regex>
 #include <string>
 #include <thread>
@@ -109,19 +111,31 @@ inline nlohmann::json ReadJson(const fs::path& path) {
   return nlohmann::json::parse(in);
 }
 
+/// A /proc file's bytes; std::nullopt once its process is gone. (A process that exits between the
+/// open and the read makes the read fail with ESRCH, which std::ifstream turns into an exception.)
+inline std::optional<std::string> ReadProcFile(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  std::string bytes;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::read(fd, buf, sizeof buf)) > 0) bytes.append(buf, size_t(n));
+  ::close(fd);
+  if (n < 0) return std::nullopt;
+  return bytes;
+}
+
 /// Pids of live processes whose command line mentions `needle`.
 inline std::vector<int> ProcessesMentioning(const std::string& needle) {
   std::vector<int> pids;
   for (const auto& entry : fs::directory_iterator("/proc")) {
     const std::string name = entry.path().filename();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
-    std::string cmdline((std::istreambuf_iterator<char>(in)), {});
-    std::ifstream stat(entry.path() / "stat");
-    std::string stat_line;
-    std::getline(stat, stat_line);
-    const bool zombie = stat_line.find(") Z ") != std::string::npos;
-    if (!zombie && cmdline.find(needle) != std::string::npos && std::stoi(name) != ::getpid())
+    const auto cmdline = ReadProcFile(entry.path() / "cmdline");
+    const auto stat = ReadProcFile(entry.path() / "stat");
+    if (!cmdline || !stat) continue;  // it exited meanwhile
+    const bool zombie = stat->find(") Z ") != std::string::npos;
+    if (!zombie && cmdline->find(needle) != std::string::npos && std::stoi(name) != ::getpid())
       pids.push_back(std::stoi(name));
   }
   return pids;
