@@ -45,10 +45,11 @@ std::pair<uint64_t, double> Repeat(double min_seconds, Round round) {
 constexpr bool kHasClock = true;
 // cycles per ns of 8 dependent additions a round, for at least min_seconds
 double ClockGhz(double min_seconds) {
-  constexpr int kAdds = 8 << 20;  // a round: 2^20 chains of 8
+  constexpr int kChains = 1 << 20;  // a round: 2^20 chains of 8
+  constexpr int kAdds = 8 * kChains;
   uint64_t x = 0;
   const auto [rounds, elapsed] = Repeat(min_seconds, [&] {
-    for (int i = 0; i < (1 << 20); ++i) {
+    for (int i = 0; i < kChains; ++i) {
 #if defined(__x86_64__)
       asm volatile(
           "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
