@@ -2,6 +2,8 @@
 //   measure,working_set_mib,value
 // - clock_ghz: the core's clock, from a chain of dependent integer additions (one cycle each; on
 //   x86-64 and AArch64);
+// - adds_per_cycle: independent additions a cycle, the core's integer units this program gets (all
+//   of them, or what a thread of another tenant on the same core leaves);
 // - ns_per_load at each working-set size: a chase through a random cycle of cache lines (each
 //   load's address is the last load's value, so no two are in flight together);
 // - read_gb_per_s at the largest size: the same memory summed in order, the prefetchers ahead.
@@ -66,9 +68,37 @@ double ClockGhz(double min_seconds) {
   if (x != kAdds * rounds) std::abort();
   return double(kAdds) * double(rounds) / (elapsed * 1e9);
 }
+
+// additions per ns of 8 independent chains, one addition each a step, for at least min_seconds:
+// as many a cycle as the core has integer units (4 on Zen 3) when the core is this program's
+// alone, fewer when a thread of another tenant shares it (SMT), which the dependent chain above
+// does not show: its one addition a cycle leaves the other units free
+double IndependentAddsPerNs(double min_seconds) {
+  constexpr int kSteps = 1 << 20;  // a round: 2^20 steps of 8 additions
+  constexpr int kAdds = 8 * kSteps;
+  uint64_t a = 0, b = 0, c = 0, d = 0, e = 0, f = 0, g = 0, h = 0;
+  const auto [rounds, elapsed] = Repeat(min_seconds, [&] {
+    for (int i = 0; i < kSteps; ++i) {
+#if defined(__x86_64__)
+      asm volatile(
+          "add $1, %0\n\tadd $1, %1\n\tadd $1, %2\n\tadd $1, %3\n\t"
+          "add $1, %4\n\tadd $1, %5\n\tadd $1, %6\n\tadd $1, %7"
+          : "+r"(a), "+r"(b), "+r"(c), "+r"(d), "+r"(e), "+r"(f), "+r"(g), "+r"(h));
 #else
-constexpr bool kHasClock = false;  // the chain is written for x86-64 and AArch64 only: no clock row elsewhere
+      asm volatile(
+          "add %0, %0, #1\n\tadd %1, %1, #1\n\tadd %2, %2, #1\n\tadd %3, %3, #1\n\t"
+          "add %4, %4, #1\n\tadd %5, %5, #1\n\tadd %6, %6, #1\n\tadd %7, %7, #1"
+          : "+r"(a), "+r"(b), "+r"(c), "+r"(d), "+r"(e), "+r"(f), "+r"(g), "+r"(h));
+#endif
+    }
+  });
+  if (a + b + c + d + e + f + g + h != kAdds * rounds) std::abort();
+  return double(kAdds) * double(rounds) / (elapsed * 1e9);
+}
+#else
+constexpr bool kHasClock = false;  // the chains are written for x86-64 and AArch64 only: no clock rows elsewhere
 double ClockGhz(double) { return 0; }
+double IndependentAddsPerNs(double) { return 0; }
 #endif
 
 struct alignas(64) Line {
@@ -143,7 +173,11 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   arena::cli::StartLogging("arena-machine-probe", log_level);
   std::cout << "measure,working_set_mib,value\n";
-  if (kHasClock) std::cout << "clock_ghz,," << ClockGhz(min_seconds) << std::endl;
+  if (kHasClock) {
+    const double ghz = ClockGhz(min_seconds);
+    std::cout << "clock_ghz,," << ghz << std::endl;
+    std::cout << "adds_per_cycle,," << IndependentAddsPerNs(min_seconds) / ghz << std::endl;
+  }
   auto lines_in = [](double mib) { return std::max<size_t>(2, size_t(mib * (1 << 20)) / sizeof(Line)); };
   double mib = 0;
   try {

@@ -9,15 +9,22 @@ import sys
 from .trial import REPO_ROOT
 
 
-def cpu_model() -> str:
+def cpu_model(cpuinfo: str = "/proc/cpuinfo") -> str:
+    """The first processor's name with its family, model and microcode: a virtual machine's name
+    alone ("AMD EPYC") does not tell two generations of host apart."""
+    fields: dict[str, str] = {}
     try:
-        with open("/proc/cpuinfo") as f:
+        with open(cpuinfo) as f:
             for line in f:
-                if line.lower().startswith("model name"):
-                    return line.split(":", 1)[1].strip()
+                if not line.strip():
+                    break
+                key, _, value = line.partition(":")
+                fields[key.strip().lower()] = value.strip()
     except OSError:
         pass
-    return platform.processor() or "unknown"
+    name = fields.get("model name") or platform.processor() or "unknown"
+    ident = ", ".join(f"{key} {fields[key]}" for key in ("cpu family", "model", "microcode") if key in fields)
+    return f"{name} ({ident})" if ident else name
 
 
 def mem_total_gib() -> float | None:
@@ -53,3 +60,7 @@ def describe() -> dict:
     return {"nproc": usable_cpus(), "cpu_count": os.cpu_count(), "cpu_model": cpu_model(),
             "mem_gib": mem_total_gib(), "os": platform.platform(), "python": sys.version.split()[0],
             "host": platform.node(), "git": git_state()}
+
+
+if __name__ == "__main__":  # bench/run's stamp: python3 -m arena_experiments.machine
+    print(cpu_model())

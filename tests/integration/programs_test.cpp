@@ -64,7 +64,8 @@ TEST_F(ProgramsTest, TheBenchmarkPutsRobotsOnTheMapOfAnotherCount) {
   EXPECT_EQ(Run("arena-bench", {"--robots", "20", "--map-robots", "-1"}).status, 105) << "a negative map";
 }
 
-// bench/run's machine probe: a clock, loads from memory slower than from the nearest cache, reads in order faster
+// bench/run's machine probe: a clock, the integer units, loads from memory slower than from the nearest
+// cache, reads in order faster
 TEST_F(ProgramsTest, TheMachineProbeTellsTheCacheFromMemory) {
   const Outcome o = Run("arena-machine-probe", {"--mib", "0.0625,256", "--min-seconds", "0.05"});
   ASSERT_EQ(o.status, 0) << o.out;
@@ -81,6 +82,11 @@ TEST_F(ProgramsTest, TheMachineProbeTellsTheCacheFromMemory) {
   ASSERT_EQ(value.count("clock_ghz,"), 1u) << o.out;
   EXPECT_GT(value["clock_ghz,"], 0.2) << o.out;
   EXPECT_LT(value["clock_ghz,"], 10) << o.out;
+  // independent additions a cycle: 2 to 6 on today's cores, fewer with a sibling thread on the core
+  // or when preempted between the two measures; none issues 16
+  ASSERT_EQ(value.count("adds_per_cycle,"), 1u) << o.out;
+  EXPECT_GT(value["adds_per_cycle,"], 0.25) << o.out;
+  EXPECT_LT(value["adds_per_cycle,"], 16) << o.out;
 #endif
   ASSERT_EQ(value.count("ns_per_load,0.0625") + value.count("ns_per_load,256") + value.count("read_gb_per_s,256"), 3u)
       << o.out;
