@@ -135,11 +135,11 @@ int main(int argc, char** argv) {
   CLI::App app{"Benchmark arena-server with real controller processes."};
   std::string client_address, map = "maps/easy.png", log_level = "warn";
   int count = 1;
-  double seconds = 20.0;
+  double seconds = 300.0;  // 3,000 ticks a lockstep case: a moment's scheduling weighs less than in 200
   app.add_option("--client", client_address, "(internal) run as a trivial controller of this server");
   app.add_option("--count", count, "(internal) robots the trivial controller drives");
   app.add_option("--map", map, "base bitmap")->check(CLI::ExistingFile);
-  app.add_option("--seconds", seconds, "simulated seconds per lockstep case");
+  app.add_option("--seconds", seconds, "simulated seconds per lockstep case (10 ticks a second)");
   arena::cli::AddStandardOptions(app, "arena-net-bench", log_level);  // also arena-server's level
   CLI11_PARSE(app, argc, argv);
   arena::cli::StartLogging("arena-net-bench", log_level);
