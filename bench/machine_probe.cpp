@@ -7,9 +7,10 @@
 // - ns_per_load at each working-set size: a chase through a random cycle of cache lines (each
 //   load's address is the last load's value, so no two are in flight together);
 // - read_gb_per_s at the largest size: the same memory summed in order, the prefetchers ahead.
-// On a shared machine both change by the hour: the clock with the host's load, the caches with
-// what other tenants keep in the last-level cache. `bench/run` and `bench/hours` record these
-// rows beside arena-bench's, so that figures of different hours can be told apart.
+// On a shared machine they change by the hour: the clock with the host's load, the integer units
+// and a core's own caches with another tenant's thread on the same core, the last-level cache with
+// what other tenants keep in it. `bench/run` and `bench/hours` record these rows beside
+// arena-bench's; bench/README.md says which slow hours they explain and which not.
 #include <sys/mman.h>
 
 #include <algorithm>
