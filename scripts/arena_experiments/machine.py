@@ -62,5 +62,5 @@ def describe() -> dict:
             "host": platform.node(), "git": git_state()}
 
 
-if __name__ == "__main__":  # bench/run's stamp: python3 -m arena_experiments.machine
+if __name__ == "__main__":  # bench/run's stamp: .venv/bin/python -m arena_experiments.machine
     print(cpu_model())
