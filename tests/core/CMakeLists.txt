@@ -14,3 +14,4 @@ target_include_directories(world_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/suppor
 target_include_directories(disruptions_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 arena_test(free_motion_test SOURCES free_motion_test.cpp LIBS arena::core box2d::box2d LABELS core)
 target_include_directories(free_motion_test PRIVATE ${PROJECT_SOURCE_DIR}/server/src/core ${PROJECT_SOURCE_DIR}/tests/support)
+arena_test(worker_pool_test SOURCES worker_pool_test.cpp LIBS arena::core Threads::Threads LABELS core)

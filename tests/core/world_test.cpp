@@ -376,7 +376,7 @@ TEST(World, FreeRobotsAreTheSameOnOneThreadAndTwo) {
   EXPECT_LT(count, std::ssize(free1)) << "some robots are near walls or each other";
 }
 
-// From 2,048 robots on, with 2 threads, the robots that no solved robot can be seen from are
+// From 512 robots on, with 2 threads, the robots that no solved robot can be seen from are
 // sensed while Box2D steps, and one that a solved robot came into sight of reads again
 TEST(World, SensingBesideBox2DReadsWhatSensingAfterItReads) {
   WorldDef def = ScaledWorld(testing::Hall("robots:\n  count: 1\n").grid, 2400, 20, 5);

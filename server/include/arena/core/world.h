@@ -166,15 +166,17 @@ class World {
   std::vector<RangeTarget> targets_;
   bool ranger_has_targets_ = false;  // the ranger's buckets hold targets_ as they are now
   std::vector<uint8_t> free_;
-  // FindFree splits over the sensing threads from this many robots per thread on: a robot's test
-  // is cheap, and split at 128 per thread 300 robots ran 0.7x and 1,000 robots 0.9-0.98x as fast
-  static constexpr size_t kFreeRobotsPerThread = 1024;
+  // FindFree and MoveFreeRobots split over the sensing threads from this many robots per thread
+  // on: a robot's test is cheap, and split at 128 per thread 300 robots ran 0.7x and 1,000 robots
+  // 0.9-0.98x as fast; this and kBesideBox2DRobots at 256 and 512 instead of 1,024 and 2,048 ran
+  // 1,000 robots 1.31x as fast (median of 8 rounds, bench/README.md)
+  static constexpr size_t kFreeRobotsPerThread = 256;
   std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
   std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
   std::vector<int> visit_order_;
-  // sensing beside Box2D's step (StepAndSense), from this many robots on: below it the second
-  // wake-up of the sensing threads costs more than the overlap gains
-  static constexpr size_t kBesideBox2DRobots = 2048;
+  // sensing beside Box2D's step (StepAndSense), from this many robots on: below it too few robots
+  // are out of sight of the solved ones to repay the second wake-up of the sensing threads
+  static constexpr size_t kBesideBox2DRobots = 512;
   static constexpr size_t kSenseRun = 32;  // robots a thread takes at a time while Box2D steps
   ProximityMask mask_;
   std::vector<int> ready_;        // the robots sensed while Box2D steps
