@@ -28,7 +28,7 @@ TEST(WorkerPool, EveryPartRunsOnceAJobHoweverFarApartTheJobsAre) {
   for (int job = 0; job < jobs; ++job) {
     std::this_thread::sleep_for(gaps[job % gaps.size()]);
     pool.Run([&](int part) { ++runs[job][part]; });
-    // Run returns after every part of its job, and no part of another job ran in between
+    // Run returns once every part of its job has run, each exactly once
     for (int part = 0; part < 3; ++part) ASSERT_EQ(runs[job][part], 1) << "job " << job << " part " << part;
   }
 }
