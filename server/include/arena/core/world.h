@@ -168,8 +168,8 @@ class World {
   std::vector<uint8_t> free_;
   // FindFree and MoveFreeRobots split over the sensing threads from this many robots per thread
   // on: a robot's test is cheap, and split at 128 per thread 300 robots ran 0.7x and 1,000 robots
-  // 0.9-0.98x as fast; this and kBesideBox2DRobots at 256 and 512 instead of 1,024 and 2,048 ran
-  // 1,000 robots 1.31x as fast (median of 8 rounds, bench/README.md)
+  // 0.9-0.98x as fast (this and kBesideBox2DRobots as measured: bench/README.md, "Free bodies
+  // outside Box2D")
   static constexpr size_t kFreeRobotsPerThread = 256;
   std::vector<std::vector<int>> nearby_;  // Ranger::Nearby scratch, one per sensing thread
   std::unique_ptr<WorkerPool> pool_;      // null with one sensing thread
