@@ -14,10 +14,14 @@ class TextCanvas : public Canvas {
  public:
   void Grid(const OccupancyGrid&, Color, Color) override {}
   void Rectangle(const Rect&, Color, bool) override {}
-  void Polygon(std::span<const Vec2>, Color, Color) override {}
-  void Line(const Vec2&, const Vec2&, Color, double) override {}
-  void Text(const Vec2&, const std::string& text, Color) override { texts.push_back(text); }
+  void Polygon(std::span<const Vec2>, Color, Color) override { last_shape = ++calls; }
+  void Line(const Vec2&, const Vec2&, Color, double) override { last_shape = ++calls; }
+  void Text(const Vec2&, const std::string& text, Color) override {
+    texts.push_back(text);
+    first_text = first_text ? first_text : ++calls;
+  }
   std::vector<std::string> texts;
+  int calls = 0, last_shape = 0, first_text = 0;  // the place of each kind of call among all
 };
 
 constexpr const char* kWorld = R"(
@@ -52,6 +56,7 @@ TEST(DrawWorld, FinalPictureTitleNamesTheWorldNotItsPath) {
   EXPECT_EQ(canvas.texts[0], "home");
   EXPECT_EQ(canvas.texts[1], "goal");
   EXPECT_EQ(canvas.texts[2], "easy  t=1 s  deliveries=0");
+  EXPECT_GT(canvas.first_text, canvas.last_shape) << "a robot or crumb drawn after a label could hide it";
 }
 
 }  // namespace

@@ -51,6 +51,23 @@ TEST(PngCanvas, ScreenshotShowsMapZonesRobotsAndCrumbs) {
   EXPECT_GT(at(2.5, 4.5)[1], 150) << "a crumb is a light dash";
 }
 
+TEST(PngCanvas, ALabelReadsOverAnythingDrawnUnderIt) {
+  // white letters over a white robot-sized patch: without the halo the patch would stay all white
+  PngCanvas canvas(Rect{Vec2(0, 0), Vec2(10, 5)}, 20.0);
+  canvas.Rectangle(Rect{Vec2(0, 2), Vec2(6, 4)}, {255, 255, 255}, true);
+  canvas.Text(Vec2(0.5, 2.5), "t=141 s", {255, 255, 255});
+  const cv::Mat img(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<unsigned char*>(canvas.bgr()));
+  int dark = 0, light = 0;
+  for (int row = 40; row < 60; ++row)  // 2.0-4.0 m up: the patch, the label's line within it
+    for (int col = 10; col < 110; ++col) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(row, col);
+      dark += p[0] < 60 && p[1] < 60 && p[2] < 60;
+      light += p[0] > 200 && p[1] > 200 && p[2] > 200;
+    }
+  EXPECT_GT(dark, 100) << "the letters' dark halo";
+  EXPECT_GT(light, 1000) << "the patch around the label stays as drawn";
+}
+
 TEST(VideoRecorder, WritesOneFramePerTick) {
   World world(Scene(), 1);
   const fs::path path = fs::temp_directory_path() / ("arena_video_" + std::to_string(::getpid()) + ".avi");

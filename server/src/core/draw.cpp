@@ -7,6 +7,15 @@
 
 namespace arena {
 
+namespace {
+// home green, goal red, any other zone blue
+Color ZoneColor(const WorldDef& def, const ZoneDef& zone) {
+  return zone.name == def.home_zone   ? Color{60, 200, 60}
+         : zone.name == def.goal_zone ? Color{230, 80, 60}
+                                      : Color{90, 120, 230};
+}
+}  // namespace
+
 void DrawWorld(const World& world, Canvas& canvas, const DrawOptions& options) {
   std::vector<SensorReading> readings;
   if (options.sonar || options.laser)
@@ -19,14 +28,7 @@ void DrawSnapshot(const WorldDef& def, const Snapshot& snapshot, std::span<const
   const bool beams = readings.size() == snapshot.robots.size();
   // free space black and obstacles grey, as in the paper's Figure 3
   canvas.Grid(def.grid, {150, 150, 150}, {0, 0, 0});
-  for (size_t z = 0; z < def.zones.size(); ++z) {
-    const ZoneDef& zone = def.zones[z];
-    const Color c = zone.name == def.home_zone   ? Color{60, 200, 60}
-                    : zone.name == def.goal_zone ? Color{230, 80, 60}
-                                                 : Color{90, 120, 230};
-    canvas.Rectangle(zone.rect, c, false);
-    canvas.Text(zone.rect.min_m + Vec2(0.2, 0.2), zone.name, c);
-  }
+  for (const ZoneDef& zone : def.zones) canvas.Rectangle(zone.rect, ZoneColor(def, zone), false);
   // crumbs: short light dashes along the heading they were dropped with
   for (const CrumbMark& crumb : snapshot.crumbs) {
     const Vec2 d = 0.25 * Heading(crumb.heading_rad);
@@ -52,6 +54,8 @@ void DrawSnapshot(const WorldDef& def, const Snapshot& snapshot, std::span<const
     canvas.Polygon(corners, body, {255, 255, 255});
     canvas.Line(r.position_m, r.position_m + 1.6 * half * fwd, {255, 255, 255}, 1.5);
   }
+  // the labels last, so that no crumb or robot hides them
+  for (const ZoneDef& zone : def.zones) canvas.Text(zone.rect.min_m + Vec2(0.2, 0.2), zone.name, ZoneColor(def, zone));
   if (!options.caption.empty())
     canvas.Text(def.grid.origin_m + Vec2(0.3, def.grid.height_m() - 1.0), options.caption, {255, 255, 255});
 }

@@ -67,6 +67,8 @@ void PngCanvas::Line(const Vec2& a, const Vec2& b, Color color, double width_px)
 }
 
 void PngCanvas::Text(const Vec2& at, const std::string& text, Color color) {
+  // a black halo under the letters: a label reads over robots, crumbs and light walls alike
+  cv::putText(impl_->image, text, impl_->Px(at), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
   cv::putText(impl_->image, text, impl_->Px(at), cv::FONT_HERSHEY_SIMPLEX, 0.45, Bgr(color), 1, cv::LINE_AA);
 }
 
