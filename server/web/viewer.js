@@ -108,11 +108,22 @@
       ctx.strokeStyle = zoneColour(z);
       ctx.lineWidth = 2;
       ctx.strokeRect(a[0], a[1], b[0] - a[0], b[1] - a[1]);
-      ctx.fillStyle = zoneColour(z);
-      ctx.font = "12px sans-serif";
-      ctx.fillText(z.name, a[0] + 4, b[1] - 4);
     });
-    if (!f) return;
+    if (f) drawFrame(f, m, detail);
+    // the zones' names last, over a black halo, so that no crumb or robot hides them
+    ctx.font = "12px sans-serif";
+    ctx.lineWidth = 3;
+    ctx.strokeStyle = "#000";
+    for (const z of m.zones) {
+      const a = arena.worldToScreen(z.rect[0], z.rect[1]);
+      ctx.strokeText(z.name, a[0] + 4, a[1] - 4);
+      ctx.fillStyle = zoneColour(z);
+      ctx.fillText(z.name, a[0] + 4, a[1] - 4);
+    }
+  }
+
+  // the crumbs, the selected robot's beams, the position estimates and the robots of frame f
+  function drawFrame(f, m, detail) {
     // crumbs: short light dashes along the heading they were dropped with
     ctx.strokeStyle = "rgb(210,210,210)";
     ctx.lineWidth = 1;
@@ -153,7 +164,7 @@
     for (const r of f.robots) {
       const e = arena.worldToScreen(r[3], r[4]);
       ctx.beginPath();
-      ctx.arc(e[0], e[1], Math.max(2, 0.15 * v.scale), 0, 2 * Math.PI);
+      ctx.arc(e[0], e[1], Math.max(2, 0.15 * arena.view.scale), 0, 2 * Math.PI);
       ctx.stroke();
     }
     // robots: squares with a heading line; yellow loaded, grey broken, red outline when stalled

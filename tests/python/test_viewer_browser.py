@@ -25,6 +25,21 @@ const half = 0.5 * window.arena.map.footprint_m;
 return {tick: d.tick, robots: d.robots, pixels: d.robots.map(([x, y, a]) =>
   window.arena.pixel(x - 0.4 * half * Math.cos(a), y - 0.4 * half * Math.sin(a)))};
 """
+# the canvas calls of the next frame drawn, in order: the fills (robots among them) and the labels
+CALLS = """
+const done = arguments[arguments.length - 1], ctx = document.getElementById("view").getContext("2d");
+const log = [], kept = {fill: ctx.fill, fillText: ctx.fillText, fillRect: ctx.fillRect};
+ctx.fill = function (...a) { log.push("fill"); return kept.fill.apply(this, a); };
+ctx.fillText = function (...a) { log.push("text " + a[0]); return kept.fillText.apply(this, a); };
+ctx.fillRect = function (...a) { log.push("rect"); return kept.fillRect.apply(this, a); };
+const tick = window.arena.drawn.tick;
+const wait = () => {
+  if (window.arena.drawn.tick === tick) return setTimeout(wait, 10);
+  Object.assign(ctx, kept);
+  done(log);
+};
+wait();
+"""
 # a click on a robot as the canvas drawn now shows it
 CLICK = """
 const i = arguments[0], r = window.arena.frame.robots[i], c = document.getElementById("view");
@@ -87,6 +102,7 @@ def live_run(browser, tmp_path_factory):
         later = wait_for(lambda: (d := browser.execute_script(DRAWN)) and d["tick"] > first["tick"] + 10 and d,
                          what="time to advance")
         seen["first"], seen["later"] = first, later
+        seen["calls"] = browser.execute_async_script(CALLS)
         # click each robot until one is hit (robots move between frames; the click uses the frame drawn)
         selected = browser.execute_script(CLICK, 0)
         assert selected == 0, "the click on robot 0 selected it"
@@ -111,6 +127,20 @@ def test_live_page_draws_the_server_poses_and_time_advances(live_run):
     assert seen["later"]["tick"] > seen["first"]["tick"]
     for drawn in (seen["first"], seen["later"]):
         check_drawn(drawn, rec["ticks"][drawn["tick"]])
+
+
+def test_zone_names_are_drawn_over_the_robots(live_run):
+    # a frame starts by clearing the canvas (a rect), and the log ends with a whole frame (a draw
+    # runs at once); in it the robots' fills all come before the zones' names, which no robot may
+    # hide (the robots start in "home")
+    calls = live_run[0]["calls"]
+    assert "rect" in calls, calls
+    frame = calls[len(calls) - 1 - calls[::-1].index("rect"):]
+    texts = [i for i, c in enumerate(frame) if c.startswith("text ")]
+    fills = [i for i, c in enumerate(frame) if c == "fill"]
+    assert [frame[i] for i in texts] == ["text home", "text goal"]
+    assert len(fills) >= 4, "the 4 robots' bodies"
+    assert max(fills) < min(texts), frame
 
 
 def test_clicking_a_robot_shows_its_sonar(live_run):
