@@ -38,8 +38,9 @@ def _save(fig, fdir: str, name: str) -> dict:
 
 
 def _panels(worlds, height=3.8):
+    # constrained: the panels' titles keep clear of the figure's title
     fig, axes = plt.subplots(1, len(worlds), figsize=(5.2 * len(worlds), height), squeeze=False,
-                             sharey=True)
+                             sharey=True, layout="constrained")
     return fig, axes[0]
 
 
