@@ -1,4 +1,4 @@
-"""Figure 8's direction field and map placement on synthetic data; every figure's titles."""
+"""Figure 8's direction field and map placement on synthetic data; every figure's titles, and where they are drawn."""
 import json
 import math
 import os
@@ -71,12 +71,18 @@ def test_figure_titles_name_the_world_not_its_path(tmp_path, monkeypatch):
                                      "random_walk_fraction": 0.1,
                                      "random_walk_frustration_fraction": 0.05,
                                      "random_walk_no_crumbs_fraction": 0.05})
-    titles = {}
+    titles, overlaps = {}, {}
     save = figures._save
 
     def keep_titles(fig, fdir, name):
         titles[name] = [fig.get_suptitle()] + [
             t for ax in fig.axes for t in [ax.get_title()] + [x.get_text() for x in ax.texts]]
+        # where the figure's title and a panel's title are drawn: they must not cover each other
+        renderer = fig.canvas.get_renderer()
+        fig.draw(renderer)
+        top = fig._suptitle.get_window_extent(renderer)
+        overlaps[name] = [ax.get_title() for ax in fig.axes if ax.get_title()
+                          and ax.title.get_window_extent(renderer).overlaps(top)]
         return save(fig, fdir, name)
 
     monkeypatch.setattr(figures, "_save", keep_titles)
@@ -88,6 +94,7 @@ def test_figure_titles_name_the_world_not_its_path(tmp_path, monkeypatch):
             assert "/" not in text, (name, text)
         panels = [t for t in texts if t.startswith(("easy", "hard"))]
         assert len(panels) >= 2, (name, texts)
+    assert not any(overlaps.values()), overlaps
     assert sorted(os.listdir(tmp_path / "figures")).count("fig3_easy_final.png") == 1
     assert set(out["fig3"]["chosen"]) == set(worlds)
 
