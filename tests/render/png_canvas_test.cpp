@@ -58,7 +58,7 @@ TEST(PngCanvas, ALabelReadsOverAnythingDrawnUnderIt) {
   canvas.Text(Vec2(0.5, 2.5), "t=141 s", {255, 255, 255});
   const cv::Mat img(canvas.height_px(), canvas.width_px(), CV_8UC3, const_cast<unsigned char*>(canvas.bgr()));
   int dark = 0, light = 0;
-  for (int row = 40; row < 60; ++row)  // 2.0-4.0 m up: the patch, the label's line within it
+  for (int row = 40; row < 60; ++row)  // 2.0-3.0 m up, within the patch: the label and below it
     for (int col = 10; col < 110; ++col) {
       const cv::Vec3b p = img.at<cv::Vec3b>(row, col);
       dark += p[0] < 60 && p[1] < 60 && p[2] < 60;
