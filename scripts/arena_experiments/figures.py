@@ -219,7 +219,7 @@ def figure7(df, worlds, fdir) -> dict:
         rows += [("random_walk_frustration_fraction", "… latched by Frustration"),
                  ("random_walk_no_crumbs_fraction", "… no crumb nearby")]
     fig, axes = plt.subplots(len(rows), len(worlds), figsize=(5.2 * len(worlds), 3.3 * len(rows)),
-                             squeeze=False, sharex=True)
+                             squeeze=False, sharex=True, layout="constrained")
     for r, (col, what) in enumerate(rows):
         for ax, w in zip(axes[r], worlds):
             _by_noise(ax, d[d["world"] == w], col, sizes, colors)
